@@ -151,16 +151,14 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         try:
-            obs, reward, terminated, truncated, terms, success = self._task.step(S.as_array(action))
+            out = self._task.step_gym(S.as_array(action))
         except StateError as e:
             if self._task.needs_reset:
                 raise ResetNeeded(str(e)) from None
             raise
-        info = dict(zip(S.TERM_KEYS, terms))
-        info["is_success"] = success
         if self.render_mode == "human":
             self.render()
-        return obs.reshape(-1), reward, terminated, truncated, info
+        return out
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

@@ -132,21 +132,6 @@ class FormationParallelEnv(ParallelEnv):
             self.render()
         return dict(zip(self.agents, obs[self._idx])), {a: {} for a in self.agents}
 
-    def _stack(self, actions: dict[str, Any]) -> np.ndarray:
-        """The (N, A) action array; unknown names and bad rows are errors naming the agent."""
-        if actions.keys() != self._agent_set:
-            self._check_names(actions)
-        full = np.zeros((len(self.possible_agents), self._act_dim), np.float32)
-        rows = list(map(actions.__getitem__, self.agents))
-        try:
-            stacked = np.asarray(rows)
-        except ValueError:
-            stacked = np.empty(0)
-        if stacked.shape != (len(rows), self._act_dim) or stacked.dtype.kind != "f" or not np.isfinite(stacked).all():
-            self._raise_bad_row(rows)
-        full[self._idx] = stacked
-        return full
-
     def _check_names(self, actions: dict[str, Any]) -> None:
         unknown = [a for a in actions if a not in self._index]
         if unknown:
@@ -159,37 +144,19 @@ class FormationParallelEnv(ParallelEnv):
         self.agents = agents
         self._agent_set = frozenset(agents)
         self._idx = np.array([self._index[a] for a in agents], np.intp)
-        self._everyone = len(agents) == len(self.possible_agents)
-
-    def _raise_bad_row(self, rows: list[Any]) -> None:
-        for a, r in zip(self.agents, rows):
-            row = np.asarray(r)
-            if row.shape != (self._act_dim,) or row.dtype.kind != "f":
-                raise ActionError(f"actions[{a!r}]: expected a float32 array of shape ({self._act_dim},) in [-1, 1], got {row.dtype} {row.shape}")
-            if not np.isfinite(row).all():
-                raise ActionError(f"actions[{a!r}]: every entry must be a finite number in [-1, 1], got {row}")
+        self._rows = self._idx.tolist()
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
             raise ActionError("step() with no agents left: call reset() first")
-        full = self._stack(actions)
-        obs, rew, alive, terminated, truncated, ind, team = self._task.step_agents(full)
-        agents = self.agents
-        if not self._everyone:
-            obs, rew, alive, ind = obs[self._idx], rew[self._idx], alive[self._idx], ind[self._idx]
-        rewards = dict(zip(agents, rew.tolist()))
-        gone = ~alive | terminated
-        terms = dict(zip(agents, (gone.tolist())))
-        truncs = dict.fromkeys(agents, bool(truncated and not terminated))
-        t0, t1 = team
-        infos = {
-            a: {"reward_tracking": t0, "reward_formation": t1, "reward_collision": c, "reward_clearance": k, "reward_effort": e}
-            for a, (c, k, e) in zip(agents, ind.tolist())
-        }
-        observations = dict(zip(agents, obs))
-        ended = gone | truncated
-        if ended.any():
-            self._set_agents([a for a, g in zip(agents, ended.tolist()) if not g])
+        if actions.keys() != self._agent_set:
+            self._check_names(actions)
+        # One native call: reads each agent's row (errors name the agent), steps, and
+        # builds the five per-agent dicts.
+        observations, rewards, terms, truncs, infos, remaining = self._task.step_parallel(
+            actions if type(actions) is dict else dict(actions), self.agents, self._rows)
+        if remaining is not None:
+            self._set_agents(remaining)
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terms, truncs, infos

@@ -45,7 +45,9 @@ impl Batch {
         if size == 0 {
             return Err(CoreError::bad_value("num_envs", 0, "must be >= 1"));
         }
-        let first = Task::new(cfg)?;
+        let mut first = Task::new(cfg)?;
+        // Nothing reads a batched task's run metrics: skip them (they never change a trajectory).
+        first.set_metrics_enabled(false);
         Ok(Self { tasks: vec![first; size] })
     }
 
@@ -145,5 +147,62 @@ fn with_env(e: CoreError, i: usize) -> CoreError {
         CoreError::Action { argument, message } => CoreError::Action { argument: format!("{argument}[{i}]"), message },
         CoreError::State(m) => CoreError::State(format!("env {i}: {m}")),
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observe::ObsConfig;
+    use crate::reward::RewardConfig;
+    use crate::scenario::random::{Family, Split};
+    use crate::task::{ActionConfig, Source};
+
+    /// A batch (metrics off) follows the same trajectories as single tasks (metrics on),
+    /// across autoresets of a randomized family.
+    #[test]
+    fn batch_equals_single_tasks_with_metrics() {
+        let cfg = TaskConfig {
+            source: Source::Family { family: Family::Shape, robots: 5, split: Split::Train },
+            action: ActionConfig::default(),
+            obs: ObsConfig::default(),
+            reward: RewardConfig::default(),
+            max_steps: Some(40),
+            terminate_on_success: None,
+            trail_len: 0,
+        };
+        let b = 3;
+        let mut batch = Batch::new(cfg.clone(), b).unwrap();
+        let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
+        let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
+        let mut obs = vec![0.0; b * n * d];
+        batch.reset(Some(&[Some(7), Some(8), Some(9)]), None, &mut obs).unwrap();
+        for (i, t) in singles.iter_mut().enumerate() {
+            t.seed(7 + i as u64);
+            t.reset().unwrap();
+        }
+        let (mut fo, mut rw, mut ar, mut al, mut te) = (vec![0.0; b * n * d], vec![0.0; b], vec![0.0; b * n], vec![false; b * n], vec![0.0; b * 5]);
+        let (mut tm, mut tr, mut sc, mut rs) = (vec![false; b], vec![false; b], vec![false; b], vec![false; b]);
+        let mut one = vec![0.0f32; n * d];
+        let mut resets = 0;
+        for step in 0..100 {
+            let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
+            let out = BatchOut { obs: &mut obs, final_obs: &mut fo, reward: &mut rw, agent_reward: &mut ar, alive: &mut al, terms: &mut te,
+                terminated: &mut tm, truncated: &mut tr, success: &mut sc, reset: &mut rs };
+            batch.step(&act, true, out).unwrap();
+            resets += rs.iter().filter(|r| **r).count();
+            for (i, t) in singles.iter_mut().enumerate() {
+                let r = t.step(&act[i * a..(i + 1) * a]).unwrap();
+                assert_eq!(r.reward.to_bits(), rw[i].to_bits(), "step {step} env {i}");
+                if r.terminated || r.truncated {
+                    t.reset().unwrap();
+                }
+                t.observe(&mut one);
+                assert_eq!(one, obs[i * n * d..(i + 1) * n * d], "step {step} env {i}");
+            }
+        }
+        assert!(resets >= b, "every env should have been reset at least once, got {resets} resets");
+        assert!(batch.tasks.iter().all(|t| !t.sim.metrics_enabled()));
+        assert!(singles.iter().all(|t| t.sim.metrics_enabled()));
     }
 }

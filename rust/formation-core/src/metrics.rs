@@ -192,22 +192,26 @@ impl Metrics {
     /// also records the pairs closer than `contact`, in (i, j) order.
     fn scan_pairs(&mut self, world: &World, contact: f64, collide: bool) -> f64 {
         let n = world.n_robots();
-        let mut min = f64::INFINITY;
+        // Squared distances, one sqrt at the end: sqrt is monotonic and correctly
+        // rounded, so sqrt(min d²) = min sqrt(d²) bit for bit; a pair is tested
+        // exactly (`sqrt(d²) < contact`) only when d² is near contact².
+        let near2 = contact * contact * (1.0 + 1e-9);
+        let mut min2 = f64::INFINITY;
         for i in 0..n {
             if !world.alive[i] {
                 continue;
             }
             for j in i + 1..n {
                 if world.alive[j] {
-                    let d = (world.pos[i] - world.pos[j]).norm();
-                    min = min.min(d);
-                    if collide && d < contact {
+                    let d2 = (world.pos[i] - world.pos[j]).norm_squared();
+                    min2 = min2.min(d2);
+                    if collide && d2 <= near2 && d2.sqrt() < contact {
                         self.colliding.push((i as u32, j as u32));
                     }
                 }
             }
         }
-        min
+        min2.sqrt()
     }
 
     fn obstacles(&mut self, world: &World) {
@@ -221,7 +225,7 @@ impl Metrics {
             for (o, ob) in world.spec.obstacles.iter().enumerate() {
                 // Exact minimum: an obstacle whose bounding box is farther than the
                 // smallest clearance so far cannot lower it.
-                if world.clearance_bound(o, world.pos[i]) > min_c {
+                if world.beyond(o, world.pos[i], min_c) {
                     continue;
                 }
                 min_c = min_c.min(ob.clearance(world.pos[i], world.t));

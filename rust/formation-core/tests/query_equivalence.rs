@@ -123,18 +123,19 @@ fn obstacle_bounding_test_never_drops_an_obstacle_in_range() {
     for round in 0..20 {
         sim.world.spec.obstacles = random_obstacles(&mut rng, 1 + round * 3);
         sim.world.t = rng.random_range(0.0..50.0);
+        sim.world.refresh_obstacles();
         let w = &sim.world;
         for _ in 0..400 {
             let p = vec2(rng.random_range(-300.0..300.0), rng.random_range(-300.0..300.0));
             // Points on and inside boundaries too: the closest point of a random obstacle.
             let p = if rng.random_range(0.0..1.0) < 0.2 { w.contact(rng.random_range(0..w.spec.obstacles.len()), p).point } else { p };
-            for r in [0.0, 0.5, 5.0, 30.0, 120.0, f64::INFINITY] {
+            for r in [-5.0, -0.1, 0.0, 0.5, 5.0, 30.0, 120.0, f64::INFINITY] {
                 let near: Vec<usize> = w.obstacles_near(p, r).collect();
                 let within: Vec<usize> = (0..w.spec.obstacles.len()).filter(|&o| w.contact(o, p).clearance <= r).collect();
                 assert!(within.iter().all(|o| near.contains(o)), "p={p:?} r={r} near={near:?} within={within:?}");
                 assert!(near.windows(2).all(|x| x[0] < x[1]));
                 for o in 0..w.spec.obstacles.len() {
-                    assert!(w.clearance_bound(o, p) <= w.contact(o, p).clearance, "bound above clearance: o={o} p={p:?}");
+                    assert!(!w.beyond(o, p, r) || w.contact(o, p).clearance > r, "skipped in range: o={o} p={p:?} r={r}");
                 }
                 assert_eq!(obstacle_within(w, p, r), !within.is_empty());
                 let full = {

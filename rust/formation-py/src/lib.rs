@@ -1,5 +1,6 @@
 //! Python bindings of formation-core: argument conversion only, one error mapping.
 
+mod agents;
 mod batch;
 mod convert;
 mod error;

@@ -3,12 +3,13 @@
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyDict, PyList};
 
 use formation_core::CoreError;
 use formation_core::render::Renderer;
 use formation_core::task::Task;
 
+use crate::agents::{self, AgentStep, InfoKeys};
 use crate::error::{guard, to_py};
 use crate::read_action::read_f32;
 use crate::task_spec::PyTaskSpec;
@@ -17,10 +18,13 @@ use crate::task_spec::PyTaskSpec;
 pub struct PyTask {
     pub task: Task,
     buf: Vec<f32>,
+    rewards: Vec<f32>,
+    keys: Option<InfoKeys>,
     renderer: Option<Renderer>,
 }
 
 pub type StepOut<'py> = (Bound<'py, PyArray2<f32>>, f64, bool, bool, [f64; 5], bool);
+pub type GymStepOut<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>);
 
 impl PyTask {
     fn obs<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
@@ -28,6 +32,14 @@ impl PyTask {
         // SAFETY: the array was just created here and nothing else references it.
         self.task.observe(unsafe { a.as_slice_mut() }.expect("fresh arrays are contiguous"));
         a
+    }
+
+    fn with_task(task: Task) -> Self {
+        Self { task, buf: Vec::new(), rewards: Vec::new(), keys: None, renderer: None }
+    }
+
+    fn keys(&mut self, py: Python<'_>) -> &InfoKeys {
+        self.keys.get_or_insert_with(|| InfoKeys::new(py))
     }
 
     fn action_dims(&self) -> Vec<usize> {
@@ -50,7 +62,7 @@ impl PyTask {
 impl PyTask {
     #[new]
     fn new(spec: &PyTaskSpec) -> PyResult<Self> {
-        guard(|| Ok(Self { task: Task::new(spec.cfg.clone()).map_err(to_py)?, buf: Vec::new(), renderer: None }))
+        guard(|| Ok(Self::with_task(Task::new(spec.cfg.clone()).map_err(to_py)?)))
     }
 
     /// Seeds the stream of episode seeds; the next `reset` starts its first episode.
@@ -83,24 +95,50 @@ impl PyTask {
         })
     }
 
-    /// One step with per-robot results: (obs, agent rewards (N,), alive (N,),
-    /// terminated, truncated, individual terms (N, 3), team terms (2,)).
-    #[allow(clippy::type_complexity)]
-    fn step_agents<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<bool>>, bool, bool, Bound<'py, PyArray2<f64>>, [f64; 2])> {
+    /// One step as Gymnasium's `step` returns it: (obs (N·D,) float32, reward,
+    /// terminated, truncated, info with `reward_<term>` and `is_success`).
+    fn step_gym<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<GymStepOut<'py>> {
         guard(|| {
             let r = self.do_step(action)?;
-            let n = self.task.n_robots();
-            let rew = PyArray1::<f32>::zeros(py, [n], false);
-            // SAFETY: fresh array, no other reference.
-            self.task.agent_rewards(unsafe { rew.as_slice_mut() }.expect("contiguous"));
-            let alive = PyArray1::from_slice(py, &self.task.sim.world.alive);
-            let flat: Vec<f64> = self.task.rewards.individual.iter().flatten().copied().collect();
-            let ind = PyArray1::from_vec(py, flat).reshape([n, 3])?;
-            Ok((self.obs(py), rew, alive, r.terminated, r.truncated, ind, self.task.rewards.team))
+            let obs = PyArray1::<f32>::zeros(py, [self.task.n_robots() * self.task.obs_dim()], false);
+            // SAFETY: the array was just created here and nothing else references it.
+            self.task.observe(unsafe { obs.as_slice_mut() }.expect("fresh arrays are contiguous"));
+            let info = PyDict::new(py);
+            let terms = self.task.rewards.terms();
+            let keys = self.keys(py);
+            for (k, v) in keys.terms.iter().zip(terms) {
+                info.set_item(k.bind(py), v)?;
+            }
+            info.set_item(keys.success.bind(py), r.success)?;
+            Ok((obs, r.reward, r.terminated, r.truncated, info))
+        })
+    }
+
+    /// One PettingZoo step: the action of each name in `agents` (robot `rows[k]`) from
+    /// the dict `actions`, then (observations, rewards, terminations, truncations,
+    /// infos) keyed by those names, and the agents left afterwards (None when all go on).
+    fn step_parallel<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyDict>, agents: &Bound<'py, PyList>, rows: Vec<usize>) -> PyResult<agents::Dicts<'py>> {
+        guard(|| {
+            if agents.len() != rows.len() {
+                return Err(to_py(CoreError::action("rows", format!("expected one row per agent ({}), got {}", agents.len(), rows.len()))));
+            }
+            let (n, (_, a)) = (self.task.n_robots(), self.task.action_shape());
+            agents::read_rows(actions, agents, &rows, n, a, &mut self.buf)?;
+            let r = self.task.step(&self.buf).map_err(to_py)?;
+            self.rewards.resize(n, 0.0);
+            self.task.agent_rewards(&mut self.rewards);
+            let obs = self.obs(py).into_any();
+            self.keys(py);
+            let step = AgentStep {
+                obs: &obs,
+                reward: &self.rewards,
+                alive: &self.task.sim.world.alive,
+                individual: &self.task.rewards.individual,
+                team: self.task.rewards.team,
+                terminated: r.terminated,
+                truncated: r.truncated,
+            };
+            agents::dicts(py, self.keys.as_ref().expect("set above"), agents, &rows, step)
         })
     }
 
@@ -242,7 +280,7 @@ impl PyTask {
     fn from_bytes(state: &[u8]) -> PyResult<Self> {
         guard(|| {
             let task: Task = ciborium::from_reader(state).map_err(|e| to_py(CoreError::State(format!("cannot restore task state: {e}"))))?;
-            Ok(Self { task, buf: Vec::new(), renderer: None })
+            Ok(Self::with_task(task))
         })
     }
 }

@@ -129,7 +129,7 @@ pub fn avoid_obstacles_turning(
 pub fn nearest(world: &World, p: Vec2) -> Option<(usize, f64)> {
     let mut best: Option<(usize, f64)> = None;
     for o in 0..world.spec.obstacles.len() {
-        if best.is_some_and(|(_, b)| world.clearance_bound(o, p) > b) {
+        if best.is_some_and(|(_, b)| world.beyond(o, p, b)) {
             continue; // cannot beat the best (bounding test)
         }
         let rho = world.contact(o, p).clearance;

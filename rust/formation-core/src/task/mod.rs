@@ -69,6 +69,13 @@ pub struct Task {
     mult: Vec<f64>,
     counted: Vec<bool>,
     n_gains: usize,
+    /// Accumulate the run metrics (`sim.metrics`); a batch turns them off.
+    #[serde(default = "yes")]
+    metrics: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn scenario_of(source: &Source, seed: u64) -> Result<ScenarioConfig> {
@@ -111,6 +118,7 @@ impl Task {
             mult: Vec::new(),
             counted: vec![false; n],
             n_gains,
+            metrics: true,
             sim,
         };
         t.limit = t.step_limit();
@@ -153,6 +161,13 @@ impl Task {
         self.sim.world.steps as f64 / self.sim.steps_in_duration().max(1) as f64
     }
 
+    /// Turns the run metrics on (the default) or off, from the next step on. They never
+    /// change the trajectory; a `Batch`, which does not expose them, turns them off.
+    pub fn set_metrics_enabled(&mut self, on: bool) {
+        self.metrics = on;
+        self.sim.set_metrics_enabled(on);
+    }
+
     /// Seeds the stream of episode seeds (once per `reset(seed=…)` in Python).
     pub fn seed(&mut self, stream: u64) {
         self.seeds = ChaCha8Rng::seed_from_u64(stream);
@@ -176,6 +191,7 @@ impl Task {
                 self.sim = fresh;
             }
         }
+        self.sim.set_metrics_enabled(self.metrics);
         self.sim.controller.clear_gain_multipliers();
         self.episode_seed = seed;
         self.limit = self.step_limit();

@@ -58,6 +58,8 @@ pub struct World {
     pub est_vel: Vec<Vec2>,
     pub est_target_pos: Vec<Vec2>,
     pub est_target_vel: Vec<Vec2>,
+    /// Each obstacle's bounding box now, for the cheap skip test of [`World::beyond`].
+    boxes: Vec<ObstacleBox>,
     sensor: Sensor,
     target_sensor: Sensor,
 }
@@ -80,6 +82,7 @@ impl World {
             est_vel: vec![z; n],
             est_target_pos: vec![z; m],
             est_target_vel: vec![z; m],
+            boxes: Vec::with_capacity(spec.obstacles.len()),
             sensor: Sensor::new(spec.noise, 0),
             target_sensor: Sensor::new(spec.noise, 0),
             spec,
@@ -141,8 +144,9 @@ impl World {
         }
     }
 
-    /// Target states at the current time and the sensed estimates.
+    /// Target states and obstacle boxes at the current time, and the sensed estimates.
     fn refresh(&mut self) {
+        self.refresh_obstacles();
         for (s, tg) in self.targets.iter_mut().zip(&self.spec.targets) {
             *s = tg.state(self.t);
         }
@@ -165,41 +169,63 @@ impl World {
         self.spec.obstacles[o].contact(p, self.t)
     }
 
-    /// A lower bound on the clearance of obstacle `o` from `p` now: the distance from
-    /// `p` to the obstacle's bounding box (−∞ inside it), less a rounding margin, so
-    /// that it never exceeds the computed `contact(o, p).clearance`. NaN for a NaN `p`;
-    /// −∞ under [`grid::QueryMode::Brute`] (no obstacle is ever skipped).
-    #[inline]
-    pub fn clearance_bound(&self, o: usize, p: Vec2) -> f64 {
-        if grid::query_mode() == grid::QueryMode::Brute {
-            return f64::NEG_INFINITY;
-        }
-        let ob = &self.spec.obstacles[o];
-        // The shape is stored at t = 0 and `contact` moves the point, not the shape.
-        let q = if ob.velocity == Vec2::zeros() { p } else { p - ob.velocity * self.t };
-        let (lo, hi) = ob.shape.bounds();
-        let dx = (lo.x - q.x).max(q.x - hi.x).max(0.0);
-        let dy = (lo.y - q.y).max(q.y - hi.y).max(0.0);
-        if dx == 0.0 && dy == 0.0 {
-            // Inside the box the clearance may be negative (inside the shape): no bound.
-            return f64::NEG_INFINITY;
-        }
-        let margin = 1e-9 * (1.0 + q.x.abs() + q.y.abs() + (hi.x - lo.x) + (hi.y - lo.y));
-        (dx * dx + dy * dy).sqrt() - margin
+    /// Recomputes the obstacle boxes at the current time (done every step; call it
+    /// after changing `spec.obstacles` or `t` by hand).
+    pub fn refresh_obstacles(&mut self) {
+        self.boxes.clear();
+        let t = self.t;
+        self.boxes.extend(self.spec.obstacles.iter().map(|ob| ObstacleBox::of(ob, t)));
     }
 
-    /// The obstacles whose clearance from `p` may be at most `r`, ascending. Every
-    /// obstacle with `contact(o, p).clearance <= r` is among them (bounding-box test,
-    /// [`World::clearance_bound`]), so a loop over them in this order adds up exactly
-    /// as a loop over all obstacles that skips the farther ones. For a NaN `p` or `r`
-    /// every obstacle is returned.
+    /// True when obstacle `o` is certainly farther than `r` from `p`: `p` lies outside
+    /// its bounding box by more than `r` plus a rounding margin, so the computed
+    /// `contact(o, p).clearance` exceeds `r`. Never true inside the box (a clearance may
+    /// be negative there), for a NaN `p` or `r`, or under [`grid::QueryMode::Brute`].
+    #[inline]
+    pub fn beyond(&self, o: usize, p: Vec2, r: f64) -> bool {
+        // An obstacle without a box (added by hand, not refreshed) is never skipped.
+        let Some(b) = self.boxes.get(o) else { return false };
+        let dx = (b.lo.x - p.x).max(p.x - b.hi.x).max(0.0);
+        let dy = (b.lo.y - p.y).max(p.y - b.hi.y).max(0.0);
+        let d2 = dx * dx + dy * dy;
+        // NaN coordinates give d2 = 0 (`max` drops NaN): not beyond.
+        if d2 == 0.0 || grid::query_mode() == grid::QueryMode::Brute {
+            return false;
+        }
+        let reach = r + b.margin + 1e-9 * (p.x.abs() + p.y.abs());
+        // Squared, no sqrt: the margin dwarfs the rounding of either side.
+        reach < 0.0 || d2 > reach * reach
+    }
+
+    /// The obstacles whose clearance from `p` may be at most `r`, ascending: all but
+    /// those [`World::beyond`] `r`. Every obstacle with `contact(o, p).clearance <= r` is
+    /// among them, so a loop over them in this order adds up exactly as a loop over
+    /// all obstacles that skips the farther ones. For a NaN `p` or `r` every obstacle
+    /// is returned.
     #[inline]
     pub fn obstacles_near(&self, p: Vec2, r: f64) -> impl Iterator<Item = usize> + '_ {
-        (0..self.spec.obstacles.len()).filter(move |&o| !(self.clearance_bound(o, p) > r))
+        (0..self.spec.obstacles.len()).filter(move |&o| !self.beyond(o, p, r))
     }
 
     /// Index of the first present target, if any.
     pub fn first_present_target(&self) -> Option<usize> {
         self.targets.iter().position(|s| s.present)
+    }
+}
+
+/// An obstacle's axis-aligned bounding box at one time, with the rounding margin of the
+/// skip test (relative to the coordinates involved).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+struct ObstacleBox {
+    lo: Vec2,
+    hi: Vec2,
+    margin: f64,
+}
+
+impl ObstacleBox {
+    fn of(ob: &Obstacle, t: f64) -> Self {
+        let (lo, hi) = ob.bounds(t);
+        let margin = 1e-9 * (1.0 + lo.x.abs() + lo.y.abs() + hi.x.abs() + hi.y.abs() + (ob.velocity * t).abs().sum());
+        ObstacleBox { lo, hi, margin }
     }
 }
