@@ -92,17 +92,30 @@ pub struct Observer {
     best: Vec<(f64, u32)>,
 }
 
-/// Keeps the `cap` smallest `(key, index)` pairs in `best`, ascending (ties by index).
+/// `(key, index)` order: by key, ties by index (keys are never NaN here).
+#[inline]
+fn before(a: (f64, u32), b: (f64, u32)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+}
+
+/// Keeps the `cap` smallest `(key, index)` pairs in `best`, ascending (ties by index),
+/// by insertion from the end: `cap` is small and most candidates are rejected at once.
 #[inline]
 fn insert_nearest(best: &mut Vec<(f64, u32)>, cap: usize, key: f64, idx: u32) {
-    if cap == 0 || (best.len() == cap && (key, idx) >= best[cap - 1]) {
+    let e = (key, idx);
+    if cap == 0 || (best.len() == cap && !before(e, best[cap - 1])) {
         return;
     }
     if best.len() == cap {
         best.pop();
     }
-    let at = best.partition_point(|e| *e < (key, idx));
-    best.insert(at, (key, idx));
+    best.push(e);
+    let mut k = best.len() - 1;
+    while k > 0 && before(e, best[k - 1]) {
+        best[k] = best[k - 1];
+        k -= 1;
+    }
+    best[k] = e;
 }
 
 /// The target robot `i` pursues: its group's target if present, else the first present one.
@@ -254,5 +267,24 @@ mod tests {
         let mut z = Vec::new();
         insert_nearest(&mut z, 0, 1.0, 0);
         assert!(z.is_empty());
+    }
+
+    #[test]
+    fn nearest_equals_sort_and_truncate() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        for cap in [1, 2, 6, 17] {
+            for len in [0, 1, 5, 40] {
+                // Few distinct keys, so ties are common.
+                let items: Vec<(f64, u32)> = (0..len).map(|i| { x ^= x << 13; x ^= x >> 7; x ^= x << 17; ((x % 7) as f64 * 0.5, i) }).collect();
+                let mut b = Vec::new();
+                for &(k, i) in items.iter().rev() {
+                    insert_nearest(&mut b, cap, k, i);
+                }
+                let mut want = items.clone();
+                want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                want.truncate(cap);
+                assert_eq!(b, want, "cap {cap} len {len}");
+            }
+        }
     }
 }

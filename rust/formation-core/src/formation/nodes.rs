@@ -61,6 +61,25 @@ fn arm_of(shape: NodeShape, n: usize, j: usize) -> (f64, f64) {
     }
 }
 
+/// The two arm directions `−e` turned by ±δ, computed once per shape instead of per
+/// node (the same `rotate` calls, so the same bits).
+struct ArmDirections {
+    right: Vec2,
+    left: Vec2,
+}
+
+impl ArmDirections {
+    fn new(e: Vec2, delta: f64) -> Self {
+        Self { right: rotate(-e, delta), left: rotate(-e, -delta) }
+    }
+
+    /// The direction of arm `side` (+1 right, −1 left; see `arm_of`).
+    #[inline]
+    fn of(&self, side: f64) -> Vec2 {
+        if side > 0.0 { self.right } else { self.left }
+    }
+}
+
 /// Half-angle δ of a line or V: δ_d for lines, φ/2 for the V (δ_d = φ/2, (3.13)).
 fn half_angle(shape: NodeShape) -> f64 {
     match shape {
@@ -85,10 +104,10 @@ pub fn place(shape: NodeShape, p_l: Vec2, p_t: Vec2, e: Vec2, d: f64, out: &mut 
             }
         }
         _ => {
-            let delta = half_angle(shape);
+            let arm = ArmDirections::new(e, half_angle(shape));
             for (j, q) in out.iter_mut().enumerate() {
                 let (side, k) = arm_of(shape, n, j);
-                *q = p_l + rotate(-e, side * delta) * (k * d);
+                *q = p_l + arm.of(side) * (k * d);
             }
         }
     }
@@ -130,11 +149,10 @@ pub fn velocities(shape: NodeShape, p_l: Vec2, v_l: Vec2, p_t: Vec2, v_t: Vec2, 
         _ => {
             let dist = (p_t - p_l).norm();
             let omega = if turning && dist > EPS { cross(e, v_t - v_l) / dist } else { 0.0 };
-            let delta = half_angle(shape);
+            let arm = ArmDirections::new(e, half_angle(shape));
             for (j, v) in out.iter_mut().enumerate() {
                 let (side, k) = arm_of(shape, n, j);
-                let a = rotate(-e, side * delta);
-                *v = v_l + perp(a) * (k * d * (omega + side * delta_rate));
+                *v = v_l + perp(arm.of(side)) * (k * d * (omega + side * delta_rate));
             }
         }
     }
