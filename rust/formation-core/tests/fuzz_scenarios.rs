@@ -10,7 +10,7 @@ use formation_core::math::Vec2;
 use formation_core::scenario::parse;
 use formation_core::{Action, CoreError, Sim};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestRunner};
 
 fn corpus() -> Vec<String> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../formation_env/scenarios");
@@ -181,7 +181,10 @@ fn exercise(text: &str, actions: &[(f64, f64)]) -> Result<(), TestCaseError> {
 fn mutated_presets_parse_or_fail_cleanly_and_step_without_nan() {
     let corpus = corpus();
     let parsed = std::cell::Cell::new(0u32);
-    let mut runner = TestRunner::new(Config { cases: cases(), failure_persistence: None, ..Config::default() });
+    // A fixed seed so that CI is reproducible; PROPTEST_RNG_SEED=<u64> explores others.
+    let default = Config::default();
+    let rng_seed = if std::env::var_os("PROPTEST_RNG_SEED").is_some() { default.rng_seed } else { RngSeed::Fixed(0x5EED_F022) };
+    let mut runner = TestRunner::new(Config { cases: cases(), failure_persistence: None, rng_seed, ..default });
     let strategy = (0..corpus.len(), prop::collection::vec(mutation(), 1..4), prop::collection::vec((-1e6f64..1e6, -1e6f64..1e6), 1..8));
     runner
         .run(&strategy, |(k, muts, actions)| {

@@ -146,3 +146,14 @@ fn overrides_set_values_and_reject_unknown_keys() {
         Err(CoreError::Config { .. })
     ));
 }
+
+/// Found by the fuzz test: a target velocity of 1e308 overflowed squared norms to inf and
+/// the state to NaN. Coordinates and velocities are bounded by 1e12.
+#[test]
+fn huge_coordinates_and_velocities_are_rejected() {
+    let e = err(&replace("start = [100.0, 0.0]", "start = [100.0, 0.0]\nvelocity = [1e308, -0.2]"));
+    assert!(e.contains("targets[0].velocity") && e.contains("1e12"), "{e}");
+    let e = err(&replace("positions = [[0.0, 0.0]]", "positions = [[0.0, -2e12]]"));
+    assert!(e.contains("robots.positions[0]") && e.contains("1e12"), "{e}");
+    assert!(parse(&replace("start = [100.0, 0.0]", "start = [1e12, 0.0]")).is_ok());
+}

@@ -47,9 +47,8 @@ pub fn active_nodes(index: &NodeIndex, nodes: &[Vec2], pos: &[Vec2], alive: &[bo
         if !*a {
             continue;
         }
-        if let Some((j, dist)) = index.nearest(nodes, *p, |_| true)
-            && dist < r_a
-        {
+        // Only a nearest node within r_a matters: the bounded query skips far robots fast.
+        if let Some((j, _)) = index.nearest_below(nodes, *p, r_a, |_| true) {
             active[j] = true;
         }
     }

@@ -58,38 +58,53 @@ impl NodeIndex {
 
     /// The node nearest to `p` among those indexed and `allowed`, with its distance.
     pub fn nearest(&self, nodes: &[Vec2], p: Vec2, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+        self.nearest_below(nodes, p, f64::INFINITY, allowed)
+    }
+
+    /// `nearest(nodes, p, allowed)` if its distance is below `limit`, else None: the same
+    /// answer, but subtrees farther than `limit` are never visited (a robot far from
+    /// the formation costs O(log N), not a walk along it).
+    pub fn nearest_below(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
         if self.brute {
             for &j in &self.order {
-                offer(nodes, p, j as usize, &allowed, &mut best);
+                offer(nodes, p, j as usize, limit, &allowed, &mut best);
             }
             return best;
         }
-        self.search(nodes, p, &allowed, 0, self.order.len(), &mut best);
+        self.search(nodes, p, limit, &allowed, 0, self.order.len(), &mut best);
         best
     }
 
-    fn search(&self, nodes: &[Vec2], p: Vec2, allowed: &impl Fn(usize) -> bool, lo: usize, hi: usize, best: &mut Option<(usize, f64)>) {
+    #[allow(clippy::too_many_arguments)]
+    fn search(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: &impl Fn(usize) -> bool, lo: usize, hi: usize, best: &mut Option<(usize, f64)>) {
         if lo >= hi {
             return;
         }
         let mid = lo + (hi - lo) / 2;
         let j = self.order[mid] as usize;
-        offer(nodes, p, j, allowed, best);
+        offer(nodes, p, j, limit, allowed, best);
         let diff = if self.axis[mid] == 0 { p.x - nodes[j].x } else { p.y - nodes[j].y };
         let (near, far) = if diff < 0.0 { ((lo, mid), (mid + 1, hi)) } else { ((mid + 1, hi), (lo, mid)) };
-        self.search(nodes, p, allowed, near.0, near.1, best);
-        if best.is_none_or(|(_, d)| diff.abs() <= d * (1.0 + PRUNE_MARGIN)) {
-            self.search(nodes, p, allowed, far.0, far.1, best);
+        self.search(nodes, p, limit, allowed, near.0, near.1, best);
+        let visit_far = match *best {
+            // `!(a > b)`: a NaN distance never prunes.
+            None => !(diff.abs() > limit * (1.0 + PRUNE_MARGIN)),
+            Some((_, d)) => diff.abs() <= d * (1.0 + PRUNE_MARGIN),
+        };
+        if visit_far {
+            self.search(nodes, p, limit, allowed, far.0, far.1, best);
         }
     }
 }
 
+/// Offers node j: kept if allowed, below `limit` (a NaN distance is not refused) and
+/// nearer than the best so far (ties to the lower index).
 #[inline]
-fn offer(nodes: &[Vec2], p: Vec2, j: usize, allowed: &impl Fn(usize) -> bool, best: &mut Option<(usize, f64)>) {
+fn offer(nodes: &[Vec2], p: Vec2, j: usize, limit: f64, allowed: &impl Fn(usize) -> bool, best: &mut Option<(usize, f64)>) {
     if allowed(j) {
         let d = (p - nodes[j]).norm();
-        if best.is_none_or(|(bj, bd)| d < bd || (d == bd && j < bj)) {
+        if !(d >= limit) && best.is_none_or(|(bj, bd)| d < bd || (d == bd && j < bj)) {
             *best = Some((j, d));
         }
     }
@@ -142,6 +157,11 @@ mod tests {
                 assert_eq!(idx.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |_| true), "n={n} p={p:?}");
                 assert_eq!(idx.nearest(&nodes, p, allowed), brute.nearest(&nodes, p, allowed), "n={n} p={p:?} filtered");
                 assert_eq!(free.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |j| j % 7 == 3), "n={n} p={p:?} subset");
+                for limit in [0.0, 1.0, 25.0, 300.0] {
+                    let want = brute.nearest(&nodes, p, |_| true).filter(|(_, d)| *d < limit);
+                    assert_eq!(idx.nearest_below(&nodes, p, limit, |_| true), want, "n={n} p={p:?} limit={limit}");
+                    assert_eq!(brute.nearest_below(&nodes, p, limit, |_| true), want, "n={n} p={p:?} limit={limit} (scan)");
+                }
             }
             assert_eq!(idx.nearest(&nodes, Vec2::zeros(), |_| false), None);
         }

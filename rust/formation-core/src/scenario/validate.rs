@@ -24,11 +24,15 @@ fn non_negative(path: &str, x: f64) -> Result<()> {
     if x >= 0.0 { Ok(()) } else { Err(CoreError::bad_value(path, x, "must be >= 0")) }
 }
 
+/// Largest coordinate (m) or velocity component (m/s) a scenario may give: squared
+/// norms and sums of such values stay finite (1e308 would overflow to inf, then NaN).
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
 fn point(path: &str, p: &P2) -> Result<()> {
-    if p.iter().all(|v| v.is_finite()) {
+    if p.iter().all(|v| v.is_finite() && v.abs() <= MAX_MAGNITUDE) {
         Ok(())
     } else {
-        Err(CoreError::bad_value(path, fmt_p(p), "both coordinates must be finite"))
+        Err(CoreError::bad_value(path, fmt_p(p), format!("both coordinates must be finite numbers in [-{MAX_MAGNITUDE:e}, {MAX_MAGNITUDE:e}]")))
     }
 }
 
