@@ -4,7 +4,7 @@ Installs nothing. Run it in an environment that has formation_env and, for the
 comparison rows, `mpe2` and `vmas` (`bash benchmarks/make_compare_venv.sh` builds one
 next to the project's .venv):
 
-    benchmarks/.venv-compare/bin/python benchmarks/compare.py [--seconds 5] [--json OUT]
+    benchmarks/.venv-compare/bin/python benchmarks/compare.py [--seconds 5] [--repeat 3] [--json OUT]
 
 Every row runs in its own process (no shared thread pools, caches or imports), steps
 for `--seconds` after a warm-up and counts env-steps (one world advanced by one step)
@@ -220,6 +220,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=5.0, help="timed seconds per row")
     ap.add_argument("--rows", nargs="*", default=list(ROWS), choices=list(ROWS), metavar="ROW", help="rows to run")
+    ap.add_argument("--repeat", type=int, default=1, help="passes over all rows, round-robin; each row keeps its best pass "
+                    "(on a shared machine other jobs only ever slow a pass down)")
     ap.add_argument("--json", help="also write the results here")
     ap.add_argument("--row", help=argparse.SUPPRESS)  # internal: run one row, print JSON
     args = ap.parse_args()
@@ -228,17 +230,21 @@ def main() -> None:
         return
 
     results: dict[str, dict[str, Any]] = {}
-    for name in args.rows:
-        cmd = [sys.executable, os.path.abspath(__file__), "--row", name, "--seconds", str(args.seconds)]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            results[name] = {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}
-        else:
-            results[name] = json.loads(proc.stdout.strip().splitlines()[-1])
-        r = results[name]
-        print(f"  {name}: {r.get('env_steps_per_s', r.get('skipped') or r.get('failed'))}", file=sys.stderr)
+    for _ in range(max(1, args.repeat)):
+        for name in args.rows:
+            cmd = [sys.executable, os.path.abspath(__file__), "--row", name, "--seconds", str(args.seconds)]
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode != 0:
+                r = {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}
+            else:
+                r = json.loads(proc.stdout.strip().splitlines()[-1])
+            best = results.get(name, {})
+            if "env_steps_per_s" not in best or r.get("env_steps_per_s", 0.0) > best["env_steps_per_s"]:
+                results[name] = r
+            print(f"  {name}: {r.get('env_steps_per_s', r.get('skipped') or r.get('failed'))}", file=sys.stderr)
 
-    print(f"{os.cpu_count()} CPUs; {args.seconds:g} s per row; versions {_versions()}")
+    passes = f", best of {args.repeat} passes" if args.repeat > 1 else ""
+    print(f"{os.cpu_count()} CPUs; {args.seconds:g} s per row{passes}; versions {_versions()}")
     print()
     print("| row | env-steps/s | agent-steps/s | ratio | against |")
     print("|---|---:|---:|---:|---|")
@@ -257,7 +263,7 @@ def main() -> None:
         )
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"seconds": args.seconds, "versions": _versions(), "results": results}, f, indent=1)
+            json.dump({"seconds": args.seconds, "repeat": args.repeat, "versions": _versions(), "results": results}, f, indent=1)
 
 
 if __name__ == "__main__":
