@@ -38,6 +38,13 @@ pub fn cross(a: Vec2, b: Vec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
+/// `sqrt(d2) < r` exactly, taking the square root only where `d2` is near `r²` (where
+/// it decides): the cheap test of pair distances against a contact distance.
+#[inline]
+pub fn sqrt_below(d2: f64, r: f64) -> bool {
+    d2 <= r * r * (1.0 + 1e-9) && d2.sqrt() < r
+}
+
 /// Counter-clockwise rotation by `theta`.
 #[inline]
 pub fn rotate(v: Vec2, theta: f64) -> Vec2 {
@@ -106,6 +113,28 @@ pub fn as_vec2s(v: &[f64]) -> &[Vec2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sqrt_below_equals_the_sqrt_test() {
+        for r in [0.0, 1e-6, 0.5, 1.0, 3.0, 7.3, 1e6] {
+            let r2: f64 = r * r;
+            // d² at and a few ulps either side of r², and far from it.
+            let mut cases = vec![0.0, r2 * 0.5, r2 * 2.0 + 1.0, f64::INFINITY];
+            let mut x = r2;
+            for _ in 0..4 {
+                cases.push(x);
+                x = f64::from_bits(x.to_bits() + 1);
+            }
+            let mut x = r2;
+            for _ in 0..4 {
+                cases.push(x);
+                if x > 0.0 { x = f64::from_bits(x.to_bits() - 1); }
+            }
+            for d2 in cases {
+                assert_eq!(sqrt_below(d2, r), d2.sqrt() < r, "d2={d2:e} r={r}");
+            }
+        }
+    }
 
     #[test]
     fn unit_from_points_from_b_to_a() {

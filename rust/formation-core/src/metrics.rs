@@ -193,9 +193,7 @@ impl Metrics {
     fn scan_pairs(&mut self, world: &World, contact: f64, collide: bool) -> f64 {
         let n = world.n_robots();
         // Squared distances, one sqrt at the end: sqrt is monotonic and correctly
-        // rounded, so sqrt(min d²) = min sqrt(d²) bit for bit; a pair is tested
-        // exactly (`sqrt(d²) < contact`) only when d² is near contact².
-        let near2 = contact * contact * (1.0 + 1e-9);
+        // rounded, so sqrt(min d²) = min sqrt(d²) bit for bit.
         let mut min2 = f64::INFINITY;
         for i in 0..n {
             if !world.alive[i] {
@@ -205,7 +203,7 @@ impl Metrics {
                 if world.alive[j] {
                     let d2 = (world.pos[i] - world.pos[j]).norm_squared();
                     min2 = min2.min(d2);
-                    if collide && d2 <= near2 && d2.sqrt() < contact {
+                    if collide && crate::math::sqrt_below(d2, contact) {
                         self.colliding.push((i as u32, j as u32));
                     }
                 }

@@ -114,9 +114,7 @@ impl Rewards {
             let mut hits = 0usize;
             if world.alive[i] && contact > 0.0 {
                 // Order does not matter for a count; sqrt(|p_j - p_i|²) is the norm bit for bit.
-                // (The sqrt only where d² is near contact², where it decides.)
-                let near2 = contact * contact * (1.0 + 1e-9);
-                self.grid.visit(&world.pos, &world.alive, i, contact, |_, d2| hits += (d2 < near2 && d2.sqrt() < contact) as usize);
+                self.grid.visit(&world.pos, &world.alive, i, contact, |_, d2| hits += crate::math::sqrt_below(d2, contact) as usize);
             }
             let mut near_obstacles = 0.0;
             // Obstacles farther than radius + margin add exactly +0 (bounding test).

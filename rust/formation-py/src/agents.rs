@@ -2,7 +2,7 @@
 //! from the `actions` dict and building the five per-agent dicts, so a parallel step is
 //! one call with no Python loop over robots. Messages name the agent (`actions['robot_3']`).
 
-use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::PyUntypedArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
@@ -10,6 +10,7 @@ use formation_core::CoreError;
 use formation_core::reward::TERM_NAMES;
 
 use crate::error::to_py;
+use crate::read_action::read_f32_named;
 
 /// The keys of a step's info dict: `reward_<term>` for the five terms, then `is_success`.
 pub struct InfoKeys {
@@ -29,7 +30,7 @@ fn bad(agent: &Bound<'_, PyAny>, msg: String) -> PyErr {
 
 /// Writes the action of each agent in `agents` (robot `rows[k]`) into its row of `buf`
 /// (N × A, zero for the other robots). Checks everything before the caller steps.
-pub fn read_rows(actions: &Bound<'_, PyDict>, agents: &Bound<'_, PyList>, rows: &[usize], n: usize, a: usize, buf: &mut Vec<f32>) -> PyResult<()> {
+pub fn read_rows(actions: &Bound<'_, PyDict>, agents: &Bound<'_, PyList>, rows: &[usize], n: usize, a: usize, buf: &mut Vec<f32>, scratch: &mut Vec<f32>) -> PyResult<()> {
     buf.clear();
     buf.resize(n * a, 0.0);
     for (name, &i) in agents.iter().zip(rows) {
@@ -40,7 +41,7 @@ pub fn read_rows(actions: &Bound<'_, PyDict>, agents: &Bound<'_, PyList>, rows: 
             return Err(to_py(CoreError::action("actions", format!("missing for alive agent(s) [{}]", name.repr()?))));
         };
         let row = &mut buf[i * a..(i + 1) * a];
-        read_row(&name, &obj, row)?;
+        read_row(&name, &obj, row, scratch)?;
         if let Some(x) = row.iter().find(|x| !x.is_finite()) {
             return Err(bad(&name, format!("every entry must be a finite number in [-1, 1], got {x} in {row:?}")));
         }
@@ -48,36 +49,19 @@ pub fn read_rows(actions: &Bound<'_, PyDict>, agents: &Bound<'_, PyList>, rows: 
     Ok(())
 }
 
-/// One agent's row: a float32 or float64 array of shape (A,) directly; anything else
-/// through `numpy.asarray` (lists), which must give floats of that shape.
-fn read_row(name: &Bound<'_, PyAny>, obj: &Bound<'_, PyAny>, row: &mut [f32]) -> PyResult<()> {
-    let a = row.len();
-    let want = |got: String| bad(name, format!("expected a float32 array of shape ({a},) in [-1, 1], got {got}"));
-    if let Ok(x) = obj.cast::<PyArray1<f32>>() {
-        let ro = x.readonly();
-        if ro.len() != a {
-            return Err(want(format!("float32 ({},)", ro.len())));
-        }
-        row.iter_mut().zip(ro.as_array().iter()).for_each(|(r, v)| *r = *v);
-        return Ok(());
+/// One agent's row, through the same reader (and messages) as a single-env action;
+/// lists and other sequences go through `numpy.asarray` first, as `FormationEnv` does.
+fn read_row(name: &Bound<'_, PyAny>, obj: &Bound<'_, PyAny>, row: &mut [f32], scratch: &mut Vec<f32>) -> PyResult<()> {
+    // The argument's name is formatted only for an error.
+    let arg = || format!("actions[{}]", name.repr().map(|r| r.to_string()).unwrap_or_default());
+    if obj.cast::<PyUntypedArray>().is_ok() {
+        read_f32_named(&arg, obj, &[row.len()], scratch)?;
+    } else {
+        let arr = obj.py().import("numpy")?.getattr("asarray")?.call1((obj,))?;
+        read_f32_named(&arg, &arr, &[row.len()], scratch)?;
     }
-    if let Ok(x) = obj.cast::<PyArray1<f64>>() {
-        let ro = x.readonly();
-        if ro.len() != a {
-            return Err(want(format!("float64 ({},)", ro.len())));
-        }
-        row.iter_mut().zip(ro.as_array().iter()).for_each(|(r, v)| *r = *v as f32);
-        return Ok(());
-    }
-    let arr = obj.py().import("numpy")?.getattr("asarray")?.call1((obj,))?;
-    let untyped = arr.cast::<PyUntypedArray>().map_err(|_| want("a non-array".into()))?;
-    let (kind, shape) = (untyped.dtype().kind(), untyped.shape().to_vec());
-    if kind != b'f' || shape != [a] {
-        let dims = shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ");
-        return Err(want(format!("{} ({dims}{})", untyped.dtype(), if shape.len() == 1 { "," } else { "" })));
-    }
-    let f32s = arr.call_method1("astype", ("float32",))?;
-    read_row(name, &f32s, row)
+    row.copy_from_slice(scratch);
+    Ok(())
 }
 
 /// The per-agent results of one step, for the agents in `agents` (robot `rows[k]`).

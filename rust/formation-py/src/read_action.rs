@@ -21,13 +21,18 @@ fn bad(argument: &str, msg: String) -> PyErr {
 
 /// Copies `obj` (shape `expect`) into `buf` as f32.
 pub fn read_f32(argument: &str, obj: &Bound<'_, PyAny>, expect: &[usize], buf: &mut Vec<f32>) -> PyResult<()> {
+    read_f32_named(&|| argument.to_string(), obj, expect, buf)
+}
+
+/// `read_f32` with the argument's name built only for an error message.
+pub fn read_f32_named(name: &dyn Fn() -> String, obj: &Bound<'_, PyAny>, expect: &[usize], buf: &mut Vec<f32>) -> PyResult<()> {
     let want = || format!("expected a float32 array of shape {} with values in [-1, 1]", shape_str(expect));
     let Ok(untyped) = obj.cast::<PyUntypedArray>() else {
         let ty = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
-        return Err(bad(argument, format!("{}, got a {ty}", want())));
+        return Err(bad(&name(), format!("{}, got a {ty}", want())));
     };
     if untyped.shape() != expect {
-        return Err(bad(argument, format!("{}, got shape {}", want(), shape_str(untyped.shape()))));
+        return Err(bad(&name(), format!("{}, got shape {}", want(), shape_str(untyped.shape()))));
     }
     buf.clear();
     if let Ok(a) = obj.cast::<PyArrayDyn<f32>>() {
@@ -43,5 +48,5 @@ pub fn read_f32(argument: &str, obj: &Bound<'_, PyAny>, expect: &[usize], buf: &
         return Ok(());
     }
     let dt = untyped.dtype().to_string();
-    Err(bad(argument, format!("{}, got dtype {dt}", want())))
+    Err(bad(&name(), format!("{}, got dtype {dt}", want())))
 }

@@ -18,6 +18,8 @@ use crate::task_spec::PyTaskSpec;
 pub struct PyTask {
     pub task: Task,
     buf: Vec<f32>,
+    /// One agent's action row (PettingZoo steps).
+    row: Vec<f32>,
     rewards: Vec<f32>,
     keys: Option<InfoKeys>,
     renderer: Option<Renderer>,
@@ -35,7 +37,7 @@ impl PyTask {
     }
 
     fn with_task(task: Task) -> Self {
-        Self { task, buf: Vec::new(), rewards: Vec::new(), keys: None, renderer: None }
+        Self { task, buf: Vec::new(), row: Vec::new(), rewards: Vec::new(), keys: None, renderer: None }
     }
 
     fn keys(&mut self, py: Python<'_>) -> &InfoKeys {
@@ -123,7 +125,7 @@ impl PyTask {
                 return Err(to_py(CoreError::action("rows", format!("expected one row per agent ({}), got {}", agents.len(), rows.len()))));
             }
             let (n, (_, a)) = (self.task.n_robots(), self.task.action_shape());
-            agents::read_rows(actions, agents, &rows, n, a, &mut self.buf)?;
+            agents::read_rows(actions, agents, &rows, n, a, &mut self.buf, &mut self.row)?;
             let r = self.task.step(&self.buf).map_err(to_py)?;
             self.rewards.resize(n, 0.0);
             self.task.agent_rewards(&mut self.rewards);

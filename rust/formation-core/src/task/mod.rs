@@ -69,13 +69,6 @@ pub struct Task {
     mult: Vec<f64>,
     counted: Vec<bool>,
     n_gains: usize,
-    /// Accumulate the run metrics (`sim.metrics`); a batch turns them off.
-    #[serde(default = "yes")]
-    metrics: bool,
-}
-
-fn yes() -> bool {
-    true
 }
 
 fn scenario_of(source: &Source, seed: u64) -> Result<ScenarioConfig> {
@@ -118,7 +111,6 @@ impl Task {
             mult: Vec::new(),
             counted: vec![false; n],
             n_gains,
-            metrics: true,
             sim,
         };
         t.limit = t.step_limit();
@@ -164,7 +156,6 @@ impl Task {
     /// Turns the run metrics on (the default) or off, from the next step on. They never
     /// change the trajectory; a `Batch`, which does not expose them, turns them off.
     pub fn set_metrics_enabled(&mut self, on: bool) {
-        self.metrics = on;
         self.sim.set_metrics_enabled(on);
     }
 
@@ -184,14 +175,14 @@ impl Task {
         match &self.cfg.source {
             Source::Fixed(_) => self.sim.reset(seed)?,
             source => {
-                let fresh = Sim::new(scenario_of(source, seed)?, Some(seed))?;
+                let mut fresh = Sim::new(scenario_of(source, seed)?, Some(seed))?;
+                fresh.set_metrics_enabled(self.sim.metrics_enabled());
                 if fresh.n_robots() != self.n_robots() {
                     return Err(CoreError::State("a family changed its robot count between episodes".into()));
                 }
                 self.sim = fresh;
             }
         }
-        self.sim.set_metrics_enabled(self.metrics);
         self.sim.controller.clear_gain_multipliers();
         self.episode_seed = seed;
         self.limit = self.step_limit();
