@@ -1,9 +1,11 @@
 //! Nearest-node queries for Algorithm 3.1 in O(log N) per robot for formations of
 //! thousands of nodes: an implicit k-d tree (node indices in tree order, each subtree
-//! split at its median on its wider axis), rebuilt each step into reused buffers. The
-//! formations are long thin shapes (a V of 10 000 nodes spans hundreds of kilometres)
-//! that a uniform grid covers badly. Small formations are scanned directly. Ties go to
-//! the lowest node index either way, so every path gives the same answer.
+//! split at its median on its wider axis, with its bounding box), rebuilt each step into
+//! reused buffers. The formations are long thin shapes (a V of 10 000 nodes spans
+//! hundreds of kilometres) that a uniform grid covers badly; subtrees are pruned by
+//! their boxes, not their splitting lines, because a splitting line alone prunes almost
+//! nothing along a diagonal arm. Small formations are scanned directly. Ties go to the
+//! lowest node index either way, so every path gives the same answer.
 //!
 //! A second tree over a subset (`rebuild_subset`, the free nodes of case 4) keeps the
 //! filtered query fast when most nearby nodes are taken.
@@ -25,6 +27,8 @@ pub struct NodeIndex {
     /// `mid = lo + (hi - lo) / 2`, on axis `axis[mid]` (0: x, 1: y).
     order: Vec<u32>,
     axis: Vec<u8>,
+    /// `[min, max]` corners of the subtree rooted at each slot.
+    bounds: Vec<[Vec2; 2]>,
     brute: bool,
 }
 
@@ -50,10 +54,12 @@ impl NodeIndex {
         if self.brute {
             return;
         }
-        self.axis.clear();
-        self.axis.resize(self.order.len(), 0);
         let n = self.order.len();
-        build(nodes, &mut self.order, &mut self.axis, 0, n);
+        self.axis.clear();
+        self.axis.resize(n, 0);
+        self.bounds.clear();
+        self.bounds.resize(n, [Vec2::zeros(); 2]);
+        build(nodes, &mut self.order, &mut self.axis, &mut self.bounds, 0, n);
     }
 
     /// The node nearest to `p` among those indexed and `allowed`, with its distance.
@@ -82,19 +88,19 @@ impl NodeIndex {
             return;
         }
         let mid = lo + (hi - lo) / 2;
+        let [a, b] = self.bounds[mid];
+        let gap = Vec2::new((a.x - p.x).max(p.x - b.x).max(0.0), (a.y - p.y).max(p.y - b.y).max(0.0));
+        let bound = best.map_or(limit, |(_, d)| d) * (1.0 + PRUNE_MARGIN);
+        // `a > b²`: a NaN never prunes.
+        if gap.norm_squared() > bound * bound {
+            return;
+        }
         let j = self.order[mid] as usize;
         offer(nodes, p, j, limit, allowed, best);
         let diff = if self.axis[mid] == 0 { p.x - nodes[j].x } else { p.y - nodes[j].y };
         let (near, far) = if diff < 0.0 { ((lo, mid), (mid + 1, hi)) } else { ((mid + 1, hi), (lo, mid)) };
         self.search(nodes, p, limit, allowed, near.0, near.1, best);
-        let visit_far = match *best {
-            // `!(a > b)`: a NaN distance never prunes.
-            None => !(diff.abs() > limit * (1.0 + PRUNE_MARGIN)),
-            Some((_, d)) => diff.abs() <= d * (1.0 + PRUNE_MARGIN),
-        };
-        if visit_far {
-            self.search(nodes, p, limit, allowed, far.0, far.1, best);
-        }
+        self.search(nodes, p, limit, allowed, far.0, far.1, best);
     }
 }
 
@@ -111,9 +117,9 @@ fn offer(nodes: &[Vec2], p: Vec2, j: usize, limit: f64, allowed: &impl Fn(usize)
 }
 
 /// Median split of `order[lo..hi]` on its wider axis, recursively (ties by index, so
-/// the tree depends only on the node positions).
-fn build(nodes: &[Vec2], order: &mut [u32], axis: &mut [u8], lo: usize, hi: usize) {
-    if hi - lo <= 1 {
+/// the tree depends only on the node positions), recording each subtree's box.
+fn build(nodes: &[Vec2], order: &mut [u32], axis: &mut [u8], bounds: &mut [[Vec2; 2]], lo: usize, hi: usize) {
+    if hi <= lo {
         return;
     }
     let (mut a, mut b) = (nodes[order[lo] as usize], nodes[order[lo] as usize]);
@@ -121,14 +127,18 @@ fn build(nodes: &[Vec2], order: &mut [u32], axis: &mut [u8], lo: usize, hi: usiz
         a = a.inf(&nodes[j as usize]);
         b = b.sup(&nodes[j as usize]);
     }
-    let ax = usize::from(b.y - a.y > b.x - a.x);
     let mid = lo + (hi - lo) / 2;
+    bounds[mid] = [a, b];
+    if hi - lo == 1 {
+        return;
+    }
+    let ax = usize::from(b.y - a.y > b.x - a.x);
     order[lo..hi].select_nth_unstable_by(mid - lo, |&i, &k| {
         nodes[i as usize][ax].total_cmp(&nodes[k as usize][ax]).then(i.cmp(&k))
     });
     axis[mid] = ax as u8;
-    build(nodes, order, axis, lo, mid);
-    build(nodes, order, axis, mid + 1, hi);
+    build(nodes, order, axis, bounds, lo, mid);
+    build(nodes, order, axis, bounds, mid + 1, hi);
 }
 
 #[cfg(test)]
