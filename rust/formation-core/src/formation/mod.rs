@@ -5,6 +5,7 @@ pub mod assign;
 pub mod leader;
 pub mod node_index;
 pub mod nodes;
+pub mod ray_index;
 
 pub mod energy;
 pub mod groups;

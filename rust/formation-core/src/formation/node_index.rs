@@ -12,6 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::ray_index::Rays;
 use crate::math::Vec2;
 use crate::world::grid::use_brute;
 
@@ -30,6 +31,10 @@ pub struct NodeIndex {
     /// `[min, max]` corners of the subtree rooted at each slot.
     bounds: Vec<[Vec2; 2]>,
     brute: bool,
+    /// A line or V answered in O(1) (`ray_index`); `order` then lists every node for
+    /// the scan of a query the rays cannot guarantee.
+    #[serde(default)]
+    rays: Option<Rays>,
 }
 
 impl NodeIndex {
@@ -40,12 +45,28 @@ impl NodeIndex {
         self.rebuild_where(nodes, |_| true, !finite);
     }
 
+    /// Rebuilds over all `nodes`, placed as rays from node 0 over the index ranges `arms`
+    /// (`nodes::arm_ranges`, None for other shapes): queries then cost O(1) instead of
+    /// O(log N) and need no tree. Falls back to `rebuild` if the nodes do not fit.
+    pub fn rebuild_rays(&mut self, nodes: &[Vec2], cell: f64, arms: Option<&[std::ops::Range<usize>]>) {
+        let finite = cell > 0.0 && cell.is_finite();
+        self.rays = arms.filter(|_| finite && !use_brute(nodes.len(), BRUTE_FORCE_MAX)).and_then(|a| Rays::fit(nodes, a));
+        if self.rays.is_some() {
+            self.order.clear();
+            self.order.extend(0..nodes.len() as u32);
+            self.brute = true;
+        } else {
+            self.rebuild(nodes, cell);
+        }
+    }
+
     /// Rebuilds over the nodes `j` with `keep(j)`; queries then see only those.
     pub fn rebuild_subset(&mut self, nodes: &[Vec2], keep: impl Fn(usize) -> bool) {
         self.rebuild_where(nodes, keep, false);
     }
 
     fn rebuild_where(&mut self, nodes: &[Vec2], keep: impl Fn(usize) -> bool, force_brute: bool) {
+        self.rays = None;
         self.order.clear();
         self.order.extend((0..nodes.len() as u32).filter(|&j| keep(j as usize)));
         self.brute = force_brute
@@ -71,6 +92,9 @@ impl NodeIndex {
     /// answer, but subtrees farther than `limit` are never visited (a robot far from
     /// the formation costs O(log N), not a walk along it).
     pub fn nearest_below(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+        if let Some(answer) = self.rays.as_ref().and_then(|r| r.nearest_below(nodes, p, limit, &allowed)) {
+            return answer;
+        }
         let mut best: Option<(usize, f64)> = None;
         if self.brute {
             for &j in &self.order {
@@ -174,6 +198,29 @@ mod tests {
                 }
             }
             assert_eq!(idx.nearest(&nodes, Vec2::zeros(), |_| false), None);
+        }
+    }
+
+    /// A V laid out as rays answers as a full scan, also when a filter refuses nodes
+    /// next to the query (then it scans).
+    #[test]
+    fn ray_layout_equals_brute_force() {
+        use crate::formation::nodes::{NodeShape, arm_ranges, place};
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let (n, shape) = (2001, NodeShape::V { phi: 1.7 });
+        let mut nodes = vec![Vec2::zeros(); n];
+        place(shape, Vec2::new(50.0, -20.0), Vec2::new(400.0, 300.0), Vec2::new(0.8, 0.6), 60.0, &mut nodes);
+        let mut idx = NodeIndex::default();
+        idx.rebuild_rays(&nodes, 60.0, arm_ranges(shape, n).as_ref().map(|a| &a[..]));
+        assert!(idx.rays.is_some(), "a placed V fits its rays");
+        let mut brute = NodeIndex::default();
+        brute.rebuild(&nodes, f64::NAN);
+        for _ in 0..2000 {
+            let p = Vec2::new(rng.random_range(-4e4..4e4), rng.random_range(-4e4..4e4));
+            let refuse = |j: usize| j % 7 != 3;
+            assert_eq!(idx.nearest(&nodes, p, |j| j != 0), brute.nearest(&nodes, p, |j| j != 0), "p={p:?}");
+            assert_eq!(idx.nearest(&nodes, p, refuse), brute.nearest(&nodes, p, refuse), "p={p:?} filtered");
+            assert_eq!(idx.nearest_below(&nodes, p, 25.0, |_| true), brute.nearest_below(&nodes, p, 25.0, |_| true), "p={p:?}");
         }
     }
 }

@@ -46,6 +46,17 @@ fn arm_len(n: usize) -> usize {
     n / 2
 }
 
+/// The node ranges of the rays from node 0 of a line or V (the nodes at k = 1, 2, …
+/// along each arm, see `arm_of`); None for the circle.
+pub fn arm_ranges(shape: NodeShape, n: usize) -> Option<[std::ops::Range<usize>; 2]> {
+    let (first, mid) = (1.min(n), (arm_len(n) + 1).min(n));
+    match shape {
+        NodeShape::LineEnd { .. } => Some([first..n, n..n]),
+        NodeShape::LineCentered { .. } | NodeShape::V { .. } => Some([first..mid, mid..n]),
+        NodeShape::Circle { .. } => None,
+    }
+}
+
 /// For node j of a line or V: (arm side σ_j ∈ {−1, +1}, signed multiple k_j of d)
 /// so that `q_j = p_l + k_j d R(σ_j δ)(−e)`, R counter-clockwise: the right arm
 /// (nodes 1..=⌊N/2⌋, source nodes 2..⌊N/2⌋+1) is `a_R = R(δ)(−e)`, the left arm
