@@ -206,7 +206,7 @@ impl NodeFormation {
         self.place_nodes(world, &gains[l], &tv, l, diag);
         let fg = gains[l].follower();
         let shape = self.current.expect("placed");
-        self.index.rebuild_rays(&diag.nodes, self.spacing, arm_ranges(shape, diag.nodes.len()).as_ref().map(|a| &a[..]));
+        self.index.rebuild_on_rays(&diag.nodes, arm_ranges(shape, diag.nodes.len()).as_ref().map(|a| &a[..]), |_| true);
         active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active);
         settled_free_nodes(shape, &diag.node_active, &mut self.settled);
         free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::math::Vec2;
 
 use super::node_index::NodeIndex;
-use super::nodes::{NodeShape, predecessor};
+use super::nodes::{NodeShape, arm_ranges, predecessor};
 
 /// What Algorithm 3.1 tells a follower to do.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -85,7 +85,8 @@ pub fn free_index(shape: NodeShape, nodes: &[Vec2], active: &[bool], settled: &[
     if ring && (1..nodes.len()).any(|j| settled[j]) {
         free.rebuild_subset(nodes, |j| j != 0 && settled[j]);
     } else {
-        free.rebuild_subset(nodes, |j| j != 0 && !active[j]);
+        let arms = arm_ranges(shape, nodes.len());
+        free.rebuild_on_rays(nodes, arms.as_ref().map(|a| &a[..]), |j| j != 0 && !active[j]);
     }
 }
 

@@ -31,10 +31,12 @@ pub struct NodeIndex {
     /// `[min, max]` corners of the subtree rooted at each slot.
     bounds: Vec<[Vec2; 2]>,
     brute: bool,
-    /// A line or V answered in O(1) (`ray_index`); `order` then lists every node for
-    /// the scan of a query the rays cannot guarantee.
+    /// A line or V answered through its rays (`ray_index`) when `on_rays`; `order` then
+    /// lists the indexed nodes for the scan of a query the rays cannot guarantee.
     #[serde(default)]
-    rays: Option<Rays>,
+    rays: Rays,
+    #[serde(default)]
+    on_rays: bool,
 }
 
 impl NodeIndex {
@@ -45,18 +47,22 @@ impl NodeIndex {
         self.rebuild_where(nodes, |_| true, !finite);
     }
 
-    /// Rebuilds over all `nodes`, placed as rays from node 0 over the index ranges `arms`
-    /// (`nodes::arm_ranges`, None for other shapes): queries then cost O(1) instead of
-    /// O(log N) and need no tree. Falls back to `rebuild` if the nodes do not fit.
-    pub fn rebuild_rays(&mut self, nodes: &[Vec2], cell: f64, arms: Option<&[std::ops::Range<usize>]>) {
-        let finite = cell > 0.0 && cell.is_finite();
-        self.rays = arms.filter(|_| finite && !use_brute(nodes.len(), BRUTE_FORCE_MAX)).and_then(|a| Rays::fit(nodes, a));
-        if self.rays.is_some() {
+    /// Rebuilds over the nodes `j` with `keep(j)` of a formation placed as rays from
+    /// node 0 over the index ranges `arms` (`nodes::arm_ranges`; None for other shapes):
+    /// queries then need no tree, only a binary search per ray. Falls back to the tree
+    /// (`rebuild_subset`) when the nodes do not fit the rays.
+    pub fn rebuild_on_rays(&mut self, nodes: &[Vec2], arms: Option<&[std::ops::Range<usize>]>, keep: impl Fn(usize) -> bool) {
+        let fits = match arms {
+            Some(a) if !use_brute(nodes.len(), BRUTE_FORCE_MAX) => self.rays.refit(nodes, a, &keep),
+            _ => false,
+        };
+        if fits {
+            self.on_rays = true;
             self.order.clear();
-            self.order.extend(0..nodes.len() as u32);
+            self.order.extend((0..nodes.len() as u32).filter(|&j| keep(j as usize)));
             self.brute = true;
         } else {
-            self.rebuild(nodes, cell);
+            self.rebuild_where(nodes, keep, false);
         }
     }
 
@@ -66,7 +72,7 @@ impl NodeIndex {
     }
 
     fn rebuild_where(&mut self, nodes: &[Vec2], keep: impl Fn(usize) -> bool, force_brute: bool) {
-        self.rays = None;
+        self.on_rays = false;
         self.order.clear();
         self.order.extend((0..nodes.len() as u32).filter(|&j| keep(j as usize)));
         self.brute = force_brute
@@ -92,7 +98,9 @@ impl NodeIndex {
     /// answer, but subtrees farther than `limit` are never visited (a robot far from
     /// the formation costs O(log N), not a walk along it).
     pub fn nearest_below(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
-        if let Some(answer) = self.rays.as_ref().and_then(|r| r.nearest_below(nodes, p, limit, &allowed)) {
+        if self.on_rays
+            && let Some(answer) = self.rays.nearest_below(nodes, p, limit, &allowed)
+        {
             return answer;
         }
         let mut best: Option<(usize, f64)> = None;
@@ -211,8 +219,11 @@ mod tests {
         let mut nodes = vec![Vec2::zeros(); n];
         place(shape, Vec2::new(50.0, -20.0), Vec2::new(400.0, 300.0), Vec2::new(0.8, 0.6), 60.0, &mut nodes);
         let mut idx = NodeIndex::default();
-        idx.rebuild_rays(&nodes, 60.0, arm_ranges(shape, n).as_ref().map(|a| &a[..]));
-        assert!(idx.rays.is_some(), "a placed V fits its rays");
+        idx.rebuild_on_rays(&nodes, arm_ranges(shape, n).as_ref().map(|a| &a[..]), |_| true);
+        assert!(idx.on_rays, "a placed V fits its rays");
+        let mut free = NodeIndex::default();
+        free.rebuild_on_rays(&nodes, arm_ranges(shape, n).as_ref().map(|a| &a[..]), |j| j != 0 && j % 5 != 2);
+        assert!(free.on_rays);
         let mut brute = NodeIndex::default();
         brute.rebuild(&nodes, f64::NAN);
         for _ in 0..2000 {
@@ -221,6 +232,7 @@ mod tests {
             assert_eq!(idx.nearest(&nodes, p, |j| j != 0), brute.nearest(&nodes, p, |j| j != 0), "p={p:?}");
             assert_eq!(idx.nearest(&nodes, p, refuse), brute.nearest(&nodes, p, refuse), "p={p:?} filtered");
             assert_eq!(idx.nearest_below(&nodes, p, 25.0, |_| true), brute.nearest_below(&nodes, p, 25.0, |_| true), "p={p:?}");
+            assert_eq!(free.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |j| j != 0 && j % 5 != 2), "p={p:?} subset");
         }
     }
 }

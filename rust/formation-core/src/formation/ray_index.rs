@@ -1,9 +1,12 @@
-//! Nearest-node queries on a line or V formation in O(1) per robot: its nodes lie evenly
-//! spaced on one or two rays from node 0 (§3.3, `nodes::arm_ranges`), so a ray's nearest
-//! node is one of the few next to the query point's projection on it. The rays are fitted
-//! to the placed nodes and checked against every node; a query whose answer the bound
+//! Nearest-node queries on a line or V formation in O(log N) per robot without a tree:
+//! its nodes lie evenly spaced on one or two rays from node 0 (§3.3,
+//! `nodes::arm_ranges`), so the nearest indexed node of a ray is one of the few next to
+//! the query point's projection on it, found by a binary search of the indexed nodes
+//! (all of them, or a subset such as the free nodes of case 4). The rays are fitted to
+//! the placed nodes and checked against every node; a query whose answer the bound
 //! below cannot guarantee to equal a full scan's (bit for bit, ties to the lower index)
-//! returns None, and the caller scans.
+//! returns None, and the caller scans. Buffers are reused: refitting never allocates
+//! once they have grown.
 
 use std::ops::Range;
 
@@ -11,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::{Vec2, cross};
 
-/// Nodes offered on each side of the projection.
+/// Indexed nodes offered on each side of the projection.
 const WINDOW: usize = 2;
 /// A fitted ray is used only if every node lies this close (relative to the spacing)
 /// to its ideal position: placement rounding is ~1e-16 of the coordinates.
@@ -19,18 +22,22 @@ const FIT_TOLERANCE: f64 = 1e-6;
 /// Relative slack for the rounding of the distances compared (thousands of ulps).
 const ROUNDING: f64 = 1e-12;
 
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 struct Ray {
     /// Nodes `first..first + len` at ideal positions `origin + step · k`, k = 1..=len.
     first: usize,
     len: usize,
     step: Vec2,
     spacing: f64,
+    /// The indexed k, ascending.
+    members: Vec<u32>,
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Rays {
     origin: Vec2,
+    /// Node 0 is indexed.
+    with_origin: bool,
     rays: [Ray; 2],
     count: usize,
     /// Largest distance of a node from its ideal position.
@@ -40,41 +47,48 @@ pub struct Rays {
 }
 
 impl Rays {
-    /// Fits the rays `arms` (node index ranges, node 0 the common origin); None unless
-    /// every node is within `FIT_TOLERANCE` spacings of its ideal position.
-    pub fn fit(nodes: &[Vec2], arms: &[Range<usize>]) -> Option<Self> {
-        let origin = *nodes.first()?;
-        let mut out = Rays { origin, ..Rays::default() };
+    /// Fits the rays `arms` (node index ranges, node 0 the common origin) and indexes
+    /// the nodes `j` with `keep(j)`; false (nothing usable) unless the arms cover every
+    /// node and each lies within `FIT_TOLERANCE` spacings of its ideal position.
+    pub fn refit(&mut self, nodes: &[Vec2], arms: &[Range<usize>], keep: impl Fn(usize) -> bool) -> bool {
+        self.count = 0;
+        let Some(&origin) = nodes.first() else { return false };
+        self.origin = origin;
+        self.with_origin = keep(0);
+        self.deviation = 0.0;
+        self.extent = origin.abs().max();
         let mut covered = 1;
         for r in arms.iter().filter(|r| !r.is_empty()) {
-            if r.end > nodes.len() || out.count == out.rays.len() {
-                return None;
+            if r.end > nodes.len() || self.count == self.rays.len() {
+                return false;
             }
             let len = r.len();
             let step = (nodes[r.end - 1] - origin) / len as f64;
             let spacing = step.norm();
             if !(spacing > 0.0 && spacing.is_finite()) {
-                return None;
+                return false;
             }
             for (k, j) in r.clone().enumerate() {
                 let dev = (nodes[j] - (origin + step * (k + 1) as f64)).norm();
                 // `!(a <= b)`: a NaN deviation rejects the fit.
                 if !(dev <= FIT_TOLERANCE * spacing) {
-                    return None;
+                    return false;
                 }
-                out.deviation = out.deviation.max(dev);
-                out.extent = out.extent.max(nodes[j].abs().max());
+                self.deviation = self.deviation.max(dev);
+                self.extent = self.extent.max(nodes[j].abs().max());
             }
-            out.rays[out.count] = Ray { first: r.start, len, step, spacing };
-            out.count += 1;
+            let ray = &mut self.rays[self.count];
+            (ray.first, ray.len, ray.step, ray.spacing) = (r.start, len, step, spacing);
+            ray.members.clear();
+            ray.members.extend((1..=len as u32).filter(|&k| keep(r.start + k as usize - 1)));
+            self.count += 1;
             covered += len;
         }
-        out.extent = out.extent.max(origin.abs().max());
-        (covered == nodes.len()).then_some(out)
+        covered == nodes.len()
     }
 
-    /// The nearest allowed node to `p` and its distance if that is below `limit` (as
-    /// `NodeIndex::nearest_below`); None when this cannot be guaranteed here.
+    /// The nearest indexed and allowed node to `p` and its distance if that is below
+    /// `limit` (as `NodeIndex::nearest_below`); None when this cannot be guaranteed here.
     pub fn nearest_below(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<Option<(usize, f64)>> {
         if !(p.x.is_finite() && p.y.is_finite()) {
             return None;
@@ -90,31 +104,36 @@ impl Rays {
             }
             true
         };
-        offer(0);
+        if self.with_origin {
+            offer(0);
+        }
         let rel = p - self.origin;
-        // Per ray: the projection t (in spacings) and the window lo..=hi offered.
+        let rays = &self.rays[..self.count];
+        // Per ray: the projection t (in spacings) and the window `members[start..end]`.
         let mut seen = [(0.0, 0usize, 0usize); 2];
-        for (r, s) in self.rays[..self.count].iter().zip(&mut seen) {
+        for (r, s) in rays.iter().zip(&mut seen) {
             let t = rel.dot(&r.step) / (r.spacing * r.spacing);
-            let k0 = t.round().clamp(1.0, r.len as f64) as usize;
-            let (lo, hi) = (k0.saturating_sub(WINDOW).max(1), (k0 + WINDOW).min(r.len));
-            *s = (t, lo, hi);
-            for k in lo..=hi {
+            let at = r.members.partition_point(|&k| (k as f64) < t);
+            let (start, end) = (at.saturating_sub(WINDOW), (at + WINDOW).min(r.members.len()));
+            *s = (t, start, end);
+            for &k in &r.members[start..end] {
                 // A refused node inside the window: its neighbours may be the answer.
-                if !offer(r.first + k - 1) {
+                if !offer(r.first + k as usize - 1) {
                     return None;
                 }
             }
         }
-        let (_, d_best) = best?;
-        // A node outside a ray's window is at least `gap` spacings from the projection
-        // along the ray; it must be provably farther than the best.
-        for (r, &(t, lo, hi)) in self.rays[..self.count].iter().zip(&seen) {
-            let below = if lo > 1 { t - (lo - 1) as f64 } else { f64::INFINITY };
-            let above = if hi < r.len { (hi + 1) as f64 - t } else { f64::INFINITY };
+        let Some((_, d_best)) = best else {
+            return Some(None); // nothing indexed and allowed
+        };
+        // An indexed node outside a ray's window is at least `gap` spacings from the
+        // projection along the ray; it must be provably farther than the best.
+        for (r, &(t, start, end)) in rays.iter().zip(&seen) {
+            let below = if start > 0 { t - r.members[start - 1] as f64 } else { f64::INFINITY };
+            let above = if end < r.members.len() { r.members[end] as f64 - t } else { f64::INFINITY };
             let gap = below.min(above);
             if gap == f64::INFINITY {
-                continue; // the window held every node of the ray
+                continue; // the window held every indexed node of the ray
             }
             let h = cross(rel, r.step).abs() / r.spacing;
             // 1e-3 spacings for the rounding of t (far below a spacing).
@@ -158,7 +177,11 @@ mod tests {
                 let e = crate::math::rotate(Vec2::new(1.0, 0.0), rng.random_range(-3.2..3.2));
                 let mut nodes = vec![Vec2::zeros(); n];
                 place(shape, p_l, p_l + e * 500.0, e, 60.0, &mut nodes);
-                let rays = Rays::fit(&nodes, &arm_ranges(shape, n).expect("line or V")).expect("placed nodes fit");
+                let mut rays = Rays::default();
+                let mut free = Rays::default();
+                let arms = arm_ranges(shape, n).expect("line or V");
+                assert!(rays.refit(&nodes, &arms, |_| true), "placed nodes fit");
+                assert!(free.refit(&nodes, &arms, |j| j != 0 && j % 3 != 1), "placed nodes fit");
                 for q in 0..400 {
                     // Near and far points, points on the V's axis (mirrored ties) and on nodes.
                     let scale = [30.0, 300.0, 3e3, 1e5, 1e7][q % 5];
@@ -176,6 +199,11 @@ mod tests {
                             answered += 1;
                             assert_eq!(got, scan(&nodes, p, limit, allowed), "{shape:?} n={n} p={p:?} limit={limit} filter={filter}");
                         }
+                        queries += 1;
+                        if let Some(got) = free.nearest_below(&nodes, p, limit, |_| true) {
+                            answered += 1;
+                            assert_eq!(got, scan(&nodes, p, limit, |j| j != 0 && j % 3 != 1), "subset {shape:?} n={n} p={p:?} limit={limit}");
+                        }
                     }
                 }
             }
@@ -189,10 +217,12 @@ mod tests {
         let shape = NodeShape::V { phi: 2.0 };
         let mut nodes = vec![Vec2::zeros(); n];
         place(shape, Vec2::zeros(), Vec2::new(100.0, 0.0), Vec2::new(1.0, 0.0), 60.0, &mut nodes);
-        assert!(Rays::fit(&nodes, &arm_ranges(shape, n).unwrap()).is_some());
+        let (mut r, arms) = (Rays::default(), arm_ranges(shape, n).unwrap());
+        assert!(r.refit(&nodes, &arms, |_| true));
         nodes[3].x += 1.0;
-        assert!(Rays::fit(&nodes, &arm_ranges(shape, n).unwrap()).is_none());
+        assert!(!r.refit(&nodes, &arms, |_| true));
         nodes[3].x = f64::NAN;
-        assert!(Rays::fit(&nodes, &arm_ranges(shape, n).unwrap()).is_none());
+        assert!(!r.refit(&nodes, &arms, |_| true));
+        assert!(!r.refit(&nodes[..8], &arms, |_| true), "arms beyond the nodes");
     }
 }

@@ -141,9 +141,13 @@ impl Grid {
         }
     }
 
+    /// The cell of `p`, clamped to the grid. `x as usize` is `floor(x).clamp(0, ..)` for
+    /// every x (it truncates, saturates below 0 and maps NaN to 0) without the libm
+    /// call `floor` is on baseline x86-64.
+    #[inline]
     fn cell_xy(&self, p: Vec2) -> (usize, usize) {
-        let gx = ((p.x - self.origin.x) / self.cell).floor().clamp(0.0, (self.nx - 1) as f64) as usize;
-        let gy = ((p.y - self.origin.y) / self.cell).floor().clamp(0.0, (self.ny - 1) as f64) as usize;
+        let gx = (((p.x - self.origin.x) / self.cell) as usize).min(self.nx - 1);
+        let gy = (((p.y - self.origin.y) / self.cell) as usize).min(self.ny - 1);
         (gx, gy)
     }
 
@@ -178,7 +182,7 @@ impl Grid {
             }
             return;
         }
-        let reach = (r / self.cell).ceil().max(1.0) as isize;
+        let reach = if !(r > self.cell) { 1 } else { (r / self.cell).ceil() as isize };
         let (cx, cy) = self.cell_xy(p);
         let (cx, cy) = (cx as isize, cy as isize);
         let (x0, x1) = ((cx - reach).max(0) as usize, (cx + reach).min(self.nx as isize - 1) as usize);
