@@ -31,6 +31,8 @@ struct Ray {
     spacing: f64,
     /// The indexed k, ascending.
     members: Vec<u32>,
+    /// Every node is indexed (`members` is 1..=len).
+    dense: bool,
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -81,6 +83,7 @@ impl Rays {
             (ray.first, ray.len, ray.step, ray.spacing) = (r.start, len, step, spacing);
             ray.members.clear();
             ray.members.extend((1..=len as u32).filter(|&k| keep(r.start + k as usize - 1)));
+            ray.dense = ray.members.len() == len;
             self.count += 1;
             covered += len;
         }
@@ -113,7 +116,7 @@ impl Rays {
         let mut seen = [(0.0, 0usize, 0usize); 2];
         for (r, s) in rays.iter().zip(&mut seen) {
             let t = rel.dot(&r.step) / (r.spacing * r.spacing);
-            let at = r.members.partition_point(|&k| (k as f64) < t);
+            let at = if r.dense { count_below(t, r.len) } else { r.members.partition_point(|&k| (k as f64) < t) };
             let (start, end) = (at.saturating_sub(WINDOW), (at + WINDOW).min(r.members.len()));
             *s = (t, start, end);
             for &k in &r.members[start..end] {
@@ -146,6 +149,16 @@ impl Rays {
         }
         Some(best.filter(|(_, d)| *d < limit))
     }
+}
+
+/// The number of k in 1..=len with k < t, without a binary search (or libm `ceil`).
+#[inline]
+fn count_below(t: f64, len: usize) -> usize {
+    if !(t > 1.0) {
+        return 0;
+    }
+    let c = t as usize; // floor(t) >= 1 (saturating for huge t)
+    (if (c as f64) < t { c } else { c - 1 }).min(len)
 }
 
 #[cfg(test)]
@@ -209,6 +222,14 @@ mod tests {
             }
         }
         assert!(answered * 100 >= queries * 99, "only {answered} of {queries} queries answered in O(1)");
+    }
+
+    #[test]
+    fn count_below_equals_partition_point() {
+        let ks: Vec<u32> = (1..=7).collect();
+        for t in [-3.0, 0.0, 0.5, 1.0, 1.0000001, 2.5, 3.0, 6.999, 7.0, 7.5, 1e30, f64::INFINITY] {
+            assert_eq!(count_below(t, 7), ks.partition_point(|&k| (k as f64) < t), "t={t}");
+        }
     }
 
     #[test]
