@@ -21,7 +21,7 @@ use crate::formation::nodes::{NodeShape, arm_ranges, circle_min_radius, formatio
 use crate::math::{Vec2, unit_from, unit_from_or, vec2};
 use crate::scenario::{FormationShape, ScenarioConfig};
 use crate::world::World;
-use crate::world::grid::Grid;
+use crate::world::neighbours::Neighbours;
 
 /// λ of Fig. 3.3, `d = r_r + λ` ([choice] 15 m → d = 60 m with Table 3.1).
 pub const SPACING_MARGIN: f64 = 15.0;
@@ -87,11 +87,12 @@ pub struct NodeFormation {
     /// The robot's escape began walled off by robots (case 4, no obstacle in range).
     #[serde(default)]
     walled: Vec<bool>,
-    grid: Grid,
+    /// Each robot's neighbours within its r_r, shared by `refresh` and `control`.
+    #[serde(default)]
+    neighbours: Neighbours,
     /// The nodes left free once every holder has moved up (`assign::settled_free_nodes`).
     #[serde(default)]
     settled: Vec<bool>,
-    near: Vec<u32>,
     index: NodeIndex,
     /// The free nodes of case 4 (Algorithm 3.1).
     free: NodeIndex,
@@ -124,9 +125,8 @@ impl NodeFormation {
             bar: vec![false; n],
             escape: EscapeTracker::new(n),
             walled: vec![false; n],
-            grid: Grid::default(),
+            neighbours: Neighbours::default(),
             settled: Vec::with_capacity(n),
-            near: Vec::with_capacity(n),
             index: NodeIndex::default(),
             free: NodeIndex::default(),
         }
@@ -210,8 +210,7 @@ impl NodeFormation {
         active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active);
         settled_free_nodes(shape, &diag.node_active, &mut self.settled);
         free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);
-        let r_r = gains.iter().map(|g| g.follower().collision_radius).fold(0.0, f64::max);
-        self.grid.rebuild(&world.est_pos, &world.alive, r_r);
+        self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
         let mut err_sum = 0.0;
         let mut err_n = 0usize;
         // On the circle the held nodes are a closed wall round the target (its centre).
@@ -244,8 +243,8 @@ impl NodeFormation {
                 // wall off is stuck as behind an obstacle: it escapes round them.
                 let p = world.est_pos[i];
                 let blocker = if matches!(g, Goal::PullFree(_)) {
-                    self.grid.within(&world.est_pos, &world.alive, i, gains[i].follower().collision_radius, &mut self.near);
-                    self.near
+                    self.neighbours
+                        .of(i)
                         .iter()
                         .map(|&k| k as usize)
                         .filter(|&k| !self.escape.escaping(k))
@@ -279,7 +278,7 @@ impl NodeFormation {
                     self.escape.clear(i, world.t);
                 }
                 if self.walled[i] && self.escape.escaping(i) {
-                    let ahead = self.near.iter().map(|&k| k as usize).any(|k| !self.escape.escaping(k) && (world.est_pos[k] - p).dot(&(diag.nodes[j] - p)) > 0.0);
+                    let ahead = self.neighbours.of(i).iter().map(|&k| k as usize).any(|k| !self.escape.escaping(k) && (world.est_pos[k] - p).dot(&(diag.nodes[j] - p)) > 0.0);
                     let e = if blocker.is_some() && ahead { f64::INFINITY } else { e };
                     self.escape.observe_toward(i, world.t, e, world.est_vel[i].norm(), near, &self.options.trap, c);
                 } else {
@@ -398,8 +397,7 @@ impl NodeFormation {
             return;
         };
         let l = leader.expect("checked");
-        let r_r = gains.iter().map(|g| g.follower().collision_radius).fold(0.0, f64::max);
-        self.grid.rebuild(&world.est_pos, &world.alive, r_r);
+        self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
         for i in 0..n {
             if !world.alive[i] {
                 u[i] = Vec2::zeros();
@@ -439,8 +437,7 @@ impl NodeFormation {
             let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
             let mut uk = Vec2::zeros();
             let mut closest: Option<(f64, Vec2, Vec2)> = None;
-            self.grid.within(&world.est_pos, &world.alive, i, fg.collision_radius, &mut self.near);
-            for &k in &self.near {
+            for &k in self.neighbours.of(i) {
                 let k = k as usize;
                 let q = world.est_pos[k];
                 // Robots on top of each other separate along a fixed, index-ordered axis.

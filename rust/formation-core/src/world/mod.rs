@@ -3,6 +3,7 @@
 
 pub mod dynamics;
 pub mod grid;
+pub mod neighbours;
 pub mod noise;
 pub mod obstacle;
 pub mod spawn;
