@@ -1,18 +1,22 @@
-//! Every alive robot's neighbours within its own radius, computed once per state. The
-//! formation controllers need them when they update (after a step) and again when they
-//! act (before the next step), at the same sensed positions: the second call finds the
-//! same positions, alive flags and radii (compared bit for bit) and does nothing.
+//! Robots' neighbours within their own radius, each list computed at most once per
+//! state, on first request. The formation controllers need them when they update (after
+//! a step) and again when they act (before the next step), at the same sensed
+//! positions: the second `update` finds the same positions, alive flags and radii
+//! (compared bit for bit) and keeps the lists.
 
 use serde::{Deserialize, Serialize};
 
 use super::grid::Grid;
 use crate::math::{Vec2, flat};
 
+const NOT_YET: (u32, u32) = (u32::MAX, 0);
+
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Neighbours {
     grid: Grid,
-    /// `items[starts[i]..starts[i + 1]]`: robot i's neighbours, ascending.
-    starts: Vec<u32>,
+    /// `items[a..b]` with `(a, b) = span[i]`: robot i's neighbours, ascending
+    /// (`NOT_YET` until first requested).
+    span: Vec<(u32, u32)>,
     items: Vec<u32>,
     scratch: Vec<u32>,
     /// The state the lists belong to.
@@ -22,8 +26,8 @@ pub struct Neighbours {
 }
 
 impl Neighbours {
-    /// Makes the lists those of the alive robots `j != i` with `|pos_i - pos_j| <= radius(i)`
-    /// (ascending), unless they already are.
+    /// Makes `of(i)` the alive robots `j != i` with `|pos_i - pos_j| <= radius(i)`
+    /// (ascending) at this state; lists already computed at the same state are kept.
     pub fn update(&mut self, pos: &[Vec2], alive: &[bool], radius: impl Fn(usize) -> f64) {
         let n = pos.len();
         let same = self.key_pos.len() == n
@@ -41,22 +45,25 @@ impl Neighbours {
         self.key_radius.extend((0..n).map(&radius));
         let cell = self.key_radius.iter().copied().fold(0.0, f64::max);
         self.grid.rebuild(pos, alive, cell);
-        self.starts.clear();
+        self.span.clear();
+        self.span.resize(n, NOT_YET);
         self.items.clear();
-        self.starts.push(0);
-        for i in 0..n {
-            if alive[i] {
-                self.grid.within(pos, alive, i, self.key_radius[i], &mut self.scratch);
-                self.items.extend_from_slice(&self.scratch);
-            }
-            self.starts.push(self.items.len() as u32);
-        }
     }
 
-    /// Robot i's neighbours at the last `update`, ascending.
+    /// Robot i's neighbours at the state of the last `update`, ascending (empty for a
+    /// broken robot).
     #[inline]
-    pub fn of(&self, i: usize) -> &[u32] {
-        &self.items[self.starts[i] as usize..self.starts[i + 1] as usize]
+    pub fn of(&mut self, i: usize) -> &[u32] {
+        if self.span[i] == NOT_YET {
+            let a = self.items.len() as u32;
+            if self.key_alive[i] {
+                self.grid.within(&self.key_pos, &self.key_alive, i, self.key_radius[i], &mut self.scratch);
+                self.items.extend_from_slice(&self.scratch);
+            }
+            self.span[i] = (a, self.items.len() as u32);
+        }
+        let (a, b) = self.span[i];
+        &self.items[a as usize..b as usize]
     }
 }
 
@@ -85,7 +92,10 @@ mod tests {
         for round in 0..3 {
             nb.update(&pos, &alive, radius);
             brute.rebuild(&pos, &alive, f64::NAN);
-            for i in 0..n {
+            // Requested out of order, some twice (the second update keeps them).
+            let _ = nb.of(n - 1).len();
+            nb.update(&pos, &alive, radius);
+            for i in (0..n).rev().chain(0..n) {
                 if alive[i] {
                     brute.within(&pos, &alive, i, radius(i), &mut want);
                     assert_eq!(nb.of(i), &want[..], "round {round} robot {i}");
