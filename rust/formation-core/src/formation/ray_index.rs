@@ -31,7 +31,9 @@ struct Ray {
     spacing: f64,
     /// The indexed k, ascending.
     members: Vec<u32>,
-    /// Every node is indexed (`members` is 1..=len).
+    /// `below[m]`: how many members are <= m (m = 0..=len), so the query needs no
+    /// binary search; left empty when every node is indexed (`dense`, below[m] = m).
+    below: Vec<u32>,
     dense: bool,
 }
 
@@ -84,6 +86,15 @@ impl Rays {
             ray.members.clear();
             ray.members.extend((1..=len as u32).filter(|&k| keep(r.start + k as usize - 1)));
             ray.dense = ray.members.len() == len;
+            ray.below.clear();
+            if !ray.dense {
+                let mut count = 0;
+                ray.below.push(0);
+                for k in 1..=len as u32 {
+                    count += u32::from(ray.members.get(count as usize) == Some(&k));
+                    ray.below.push(count);
+                }
+            }
             self.count += 1;
             covered += len;
         }
@@ -116,7 +127,8 @@ impl Rays {
         let mut seen = [(0.0, 0usize, 0usize); 2];
         for (r, s) in rays.iter().zip(&mut seen) {
             let t = rel.dot(&r.step) / (r.spacing * r.spacing);
-            let at = if r.dense { count_below(t, r.len) } else { r.members.partition_point(|&k| (k as f64) < t) };
+            let m = count_below(t, r.len);
+            let at = if r.dense { m } else { r.below[m] as usize };
             let (start, end) = (at.saturating_sub(WINDOW), (at + WINDOW).min(r.members.len()));
             *s = (t, start, end);
             for &k in &r.members[start..end] {
@@ -151,7 +163,7 @@ impl Rays {
     }
 }
 
-/// The number of k in 1..=len with k < t, without a binary search (or libm `ceil`).
+/// The number of k in 1..=len with k < t, without libm `ceil`.
 #[inline]
 fn count_below(t: f64, len: usize) -> usize {
     if !(t > 1.0) {
