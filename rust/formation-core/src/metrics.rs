@@ -151,19 +151,19 @@ impl Metrics {
             // otherwise the nearest pair is among these (sqrt is monotonic), and the
             // collisions (closer than contact <= range) are all here either way.
             self.grid.rebuild(&world.pos, &world.alive, range);
-            let mut local = f64::INFINITY;
+            // Squared distances, one sqrt at the end (as in `scan_pairs`): |p_i - p_j| is
+            // sqrt(|p_j - p_i|²) bit for bit (nalgebra's norm), and sqrt is monotonic.
+            let mut local2 = f64::INFINITY;
             let (grid, near) = (&self.grid, &mut self.near);
             for i in 0..n {
                 if !world.alive[i] {
                     continue;
                 }
                 near.clear();
-                // |p_i - p_j| is sqrt(|p_j - p_i|²) bit for bit (nalgebra's norm).
                 grid.visit(&world.pos, &world.alive, i, range, |j, d2| {
                     if j > i {
-                        let d = d2.sqrt();
-                        local = local.min(d);
-                        if d < contact {
+                        local2 = local2.min(d2);
+                        if crate::math::sqrt_below(d2, contact) {
                             near.push(j as u32);
                         }
                     }
@@ -171,6 +171,7 @@ impl Metrics {
                 near.sort_unstable();
                 self.colliding.extend(near.iter().map(|&j| (i as u32, j)));
             }
+            let mut local = local2.sqrt();
             if exact && local == f64::INFINITY {
                 local = self.scan_pairs(world, contact, false);
             }
