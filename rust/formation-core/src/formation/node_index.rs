@@ -103,13 +103,10 @@ impl NodeIndex {
         {
             return answer;
         }
-        let mut best: Option<(usize, f64)> = None;
         if self.brute {
-            for &j in &self.order {
-                offer(nodes, p, j as usize, limit, &allowed, &mut best);
-            }
-            return best;
+            return scan(nodes, &self.order, p, limit, &allowed);
         }
+        let mut best: Option<(usize, f64)> = None;
         self.search(nodes, p, limit, &allowed, 0, self.order.len(), &mut best);
         best
     }
@@ -134,6 +131,38 @@ impl NodeIndex {
         self.search(nodes, p, limit, allowed, near.0, near.1, best);
         self.search(nodes, p, limit, allowed, far.0, far.1, best);
     }
+}
+
+/// `offer` over `order` (ascending node indices), taking a square root only for a node
+/// nearer in squared distance than the best: a later node never wins a tie, and
+/// sqrt is monotonic, so `d2 >= best d2` cannot win.
+fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, limit: f64, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    let mut best2 = f64::INFINITY;
+    for &j in order {
+        let j = j as usize;
+        if !allowed(j) {
+            continue;
+        }
+        let d2 = (p - nodes[j]).norm_squared();
+        match best {
+            // As `offer`: the first allowed node below `limit` (or at a NaN distance).
+            None => {
+                let d = d2.sqrt();
+                if !(d >= limit) {
+                    (best, best2) = (Some((j, d)), d2);
+                }
+            }
+            Some((_, bd)) if d2 < best2 => {
+                let d = d2.sqrt();
+                if d < bd {
+                    (best, best2) = (Some((j, d)), d2);
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    best
 }
 
 /// Offers node j: kept if allowed, below `limit` (a NaN distance is not refused) and
