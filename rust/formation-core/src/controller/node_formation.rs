@@ -32,6 +32,8 @@ pub trait NodeGains {
     fn avoid(&self, o: &RotationOptions) -> AvoidParams;
     /// `k_lv^t`: the leader's damping relative to the target.
     fn leader_damping(&self) -> f64;
+    /// r_β, `avoid(..).r_beta` without building the rest.
+    fn obstacle_range(&self) -> f64;
     /// r_t: the leader switches the V/line to the circle inside it (None: never).
     fn approach_radius(&self) -> Option<f64>;
     /// The leader's goal distance from the target (r_τ for `shape`, 0 for `collinear`).
@@ -177,7 +179,7 @@ impl NodeFormation {
         };
         let tv_future = TargetView::first(world, self.options.horizon).expect("present");
         for i in 0..n {
-            self.blocked[i] = world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].avoid(&self.options).r_beta);
+            self.blocked[i] = world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].obstacle_range());
         }
         if advance {
             let hindered = match self.leader.leader {

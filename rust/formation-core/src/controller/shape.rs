@@ -92,6 +92,10 @@ macro_rules! formation_node_gains {
         fn leader_damping(&self) -> f64 {
             self.leader_damping
         }
+
+        fn obstacle_range(&self) -> f64 {
+            self.obstacle_range
+        }
     };
 }
 pub(crate) use formation_node_gains;
