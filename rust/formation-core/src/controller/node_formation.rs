@@ -96,6 +96,9 @@ pub struct NodeFormation {
     #[serde(default)]
     settled: Vec<bool>,
     index: NodeIndex,
+    /// Each robot's nearest node other than node 0 (`assign::active_nodes`).
+    #[serde(default)]
+    nearest: Vec<Option<(usize, f64)>>,
     /// The free nodes of case 4 (Algorithm 3.1).
     free: NodeIndex,
 }
@@ -130,6 +133,7 @@ impl NodeFormation {
             neighbours: Neighbours::default(),
             settled: Vec::with_capacity(n),
             index: NodeIndex::default(),
+            nearest: Vec::with_capacity(n),
             free: NodeIndex::default(),
         }
     }
@@ -209,7 +213,7 @@ impl NodeFormation {
         let fg = gains[l].follower();
         let shape = self.current.expect("placed");
         self.index.rebuild_on_rays(&diag.nodes, arm_ranges(shape, diag.nodes.len()).as_ref().map(|a| &a[..]), |_| true);
-        active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active);
+        active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active, &mut self.nearest);
         settled_free_nodes(shape, &diag.node_active, &mut self.settled);
         free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);
         self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
@@ -223,7 +227,7 @@ impl NodeFormation {
             let g = if !world.alive[i] || i == l {
                 Goal::None
             } else {
-                goal(shape, &self.index, &self.free, &diag.nodes, &diag.node_active, world.est_pos[i], gains[i].follower().active_radius)
+                goal(shape, self.nearest[i], &self.free, &diag.nodes, &diag.node_active, world.est_pos[i], gains[i].follower().active_radius)
             };
             self.goals[i] = g;
             diag.node[i] = if i == l { 0 } else { g.node().map_or(-1, |j| j as i32) };

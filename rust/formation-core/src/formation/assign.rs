@@ -38,17 +38,34 @@ impl Goal {
     }
 }
 
+/// The nearest node to `p` other than node 0 (the leader's), which Algorithm 3.1 starts from.
+pub fn nearest_follower_node(index: &NodeIndex, nodes: &[Vec2], p: Vec2) -> Option<(usize, f64)> {
+    index.nearest(nodes, p, |j| j != 0)
+}
+
 /// Definitions 3.4–3.5: `active[j]` if some alive robot is within `r_a` of node j
 /// (a robot is active at most at its nearest node). Node 0 is the leader's position.
-pub fn active_nodes(index: &NodeIndex, nodes: &[Vec2], pos: &[Vec2], alive: &[bool], r_a: f64, active: &mut Vec<bool>) {
+/// `nearest[i]` gets robot i's `nearest_follower_node` (None for a broken robot), which
+/// `goal` reuses: one query per robot for both.
+pub fn active_nodes(index: &NodeIndex, nodes: &[Vec2], pos: &[Vec2], alive: &[bool], r_a: f64, active: &mut Vec<bool>, nearest: &mut Vec<Option<(usize, f64)>>) {
     active.clear();
     active.resize(nodes.len(), false);
-    for (p, a) in pos.iter().zip(alive) {
+    nearest.clear();
+    nearest.resize(pos.len(), None);
+    let Some(&q0) = nodes.first() else { return };
+    for ((p, a), near) in pos.iter().zip(alive).zip(nearest.iter_mut()) {
         if !*a {
             continue;
         }
-        // Only a nearest node within r_a matters: the bounded query skips far robots fast.
-        if let Some((j, _)) = index.nearest_below(nodes, *p, r_a, |_| true) {
+        *near = nearest_follower_node(index, nodes, *p);
+        // The nearest of all nodes: node 0 unless another is strictly nearer (ties go to
+        // the lower index, as in every query).
+        let d0 = (p - q0).norm();
+        let (j, d) = match *near {
+            Some((j, d)) if d < d0 => (j, d),
+            _ => (0, d0),
+        };
+        if d < r_a {
             active[j] = true;
         }
     }
@@ -90,13 +107,13 @@ pub fn free_index(shape: NodeShape, nodes: &[Vec2], active: &[bool], settled: &[
     }
 }
 
-/// Algorithm 3.1 for a follower at `p`: node 0 (the leader's) is never a follower's
+/// Algorithm 3.1 for a follower at `p` whose `nearest_follower_node` is `nearest`: node 0 (the leader's) is never a follower's
 /// goal. With every other node taken, the robot is pulled to its nearest node anyway
 /// (robot–robot repulsion keeps it clear of the holder). `free` indexes the
 /// candidate nodes of case 4 (see [`free_index`]).
-pub fn goal(shape: NodeShape, index: &NodeIndex, free: &NodeIndex, nodes: &[Vec2], active: &[bool], p: Vec2, r_a: f64) -> Goal {
+pub fn goal(shape: NodeShape, nearest: Option<(usize, f64)>, free: &NodeIndex, nodes: &[Vec2], active: &[bool], p: Vec2, r_a: f64) -> Goal {
     let n = nodes.len();
-    let Some((jm1, dist)) = index.nearest(nodes, p, |j| j != 0) else {
+    let Some((jm1, dist)) = nearest else {
         return Goal::None;
     };
     if dist <= r_a {
@@ -138,6 +155,10 @@ mod tests {
         i
     }
 
+    fn near(q: &[Vec2], p: Vec2) -> Option<(usize, f64)> {
+        nearest_follower_node(&index(q), q, p)
+    }
+
     fn free(shape: NodeShape, q: &[Vec2], act: &[bool], settled: &[bool]) -> NodeIndex {
         let mut i = NodeIndex::default();
         free_index(shape, q, act, settled, &mut i);
@@ -150,14 +171,14 @@ mod tests {
         let q = line(4);
         // Node 1's predecessor (0, the leader) is active: hold.
         let act = [true, false, false, false];
-        assert_eq!(goal(SHAPE, &index(&q), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-65.0, 5.0), 25.0), Goal::Hold(1));
+        assert_eq!(goal(SHAPE, near(&q, vec2(-65.0, 5.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-65.0, 5.0), 25.0), Goal::Hold(1));
         // Near node 2 whose predecessor 1 is free: move up to 1.
-        assert_eq!(goal(SHAPE, &index(&q), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-118.0, 0.0), 25.0), Goal::MoveUp(1));
+        assert_eq!(goal(SHAPE, near(&q, vec2(-118.0, 0.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-118.0, 0.0), 25.0), Goal::MoveUp(1));
         // Far from everything, nearest node free: pull to it.
-        assert_eq!(goal(SHAPE, &index(&q), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-120.0, 100.0), 25.0), Goal::Pull(2));
+        assert_eq!(goal(SHAPE, near(&q, vec2(-120.0, 100.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-120.0, 100.0), 25.0), Goal::Pull(2));
         // Nearest node taken: pull to the nearest free one.
         let act = [true, true, true, false];
-        assert_eq!(goal(SHAPE, &index(&q), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-120.0, 100.0), 25.0), Goal::PullFree(3));
+        assert_eq!(goal(SHAPE, near(&q, vec2(-120.0, 100.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-120.0, 100.0), 25.0), Goal::PullFree(3));
     }
 
     #[test]
@@ -191,17 +212,17 @@ mod tests {
         settled_free_nodes(ring, &act, &mut settled);
         // Outside node 4 (held; node 3, its predecessor, is free and nearer than node 8).
         let p = q[4] * (110.0 / 65.8);
-        assert_eq!(goal(ring, &index(&q), &free(ring, &q, &act, &[false; 9]), &q, &act, p, 25.0), Goal::PullFree(3), "literal case 4");
-        assert_eq!(goal(ring, &index(&q), &free(ring, &q, &act, &settled), &q, &act, p, 25.0), Goal::PullFree(7));
+        assert_eq!(goal(ring, near(&q, p), &free(ring, &q, &act, &[false; 9]), &q, &act, p, 25.0), Goal::PullFree(3), "literal case 4");
+        assert_eq!(goal(ring, near(&q, p), &free(ring, &q, &act, &settled), &q, &act, p, 25.0), Goal::PullFree(7));
     }
 
     #[test]
     fn active_nodes_by_radius() {
         let q = line(3);
         let mut act = Vec::new();
-        active_nodes(&index(&q), &q, &[vec2(0.0, 0.0), vec2(-60.0, 24.0), vec2(-120.0, 26.0)], &[true, true, true], 25.0, &mut act);
+        active_nodes(&index(&q), &q, &[vec2(0.0, 0.0), vec2(-60.0, 24.0), vec2(-120.0, 26.0)], &[true, true, true], 25.0, &mut act, &mut Vec::new());
         assert_eq!(act, vec![true, true, false]);
-        active_nodes(&index(&q), &q, &[vec2(0.0, 0.0), vec2(-60.0, 0.0)], &[true, false], 25.0, &mut act);
+        active_nodes(&index(&q), &q, &[vec2(0.0, 0.0), vec2(-60.0, 0.0)], &[true, false], 25.0, &mut act, &mut Vec::new());
         assert_eq!(act, vec![true, false, false], "a broken robot activates nothing");
     }
 }
