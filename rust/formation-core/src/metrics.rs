@@ -50,6 +50,13 @@ pub struct Metrics {
     sizes_now: Vec<usize>,
     near: Vec<u32>,
     grid: Grid,
+    /// The last step's closest pair (∞: none seen), to size the next step's query.
+    #[serde(default = "infinite")]
+    step_min: f64,
+}
+
+fn infinite() -> f64 {
+    f64::INFINITY
 }
 
 impl Metrics {
@@ -82,6 +89,7 @@ impl Metrics {
             sizes_now: Vec::new(),
             near: Vec::new(),
             grid: Grid::default(),
+            step_min: f64::INFINITY,
         }
     }
 
@@ -150,28 +158,17 @@ impl Metrics {
             // step with no pair that close takes the minimum from a full scan instead;
             // otherwise the nearest pair is among these (sqrt is monotonic), and the
             // collisions (closer than contact <= range) are all here either way.
-            self.grid.rebuild(&world.pos, &world.alive, range);
-            // Squared distances, one sqrt at the end (as in `scan_pairs`): |p_i - p_j| is
-            // sqrt(|p_j - p_i|²) bit for bit (nalgebra's norm), and sqrt is monotonic.
-            let mut local2 = f64::INFINITY;
-            let (grid, near) = (&self.grid, &mut self.near);
-            for i in 0..n {
-                if !world.alive[i] {
-                    continue;
-                }
-                near.clear();
-                grid.visit(&world.pos, &world.alive, i, range, |j, d2| {
-                    if j > i {
-                        local2 = local2.min(d2);
-                        if crate::math::sqrt_below(d2, contact) {
-                            near.push(j as u32);
-                        }
-                    }
-                });
-                near.sort_unstable();
-                self.colliding.extend(near.iter().map(|&j| (i as u32, j)));
+            // Query first within a radius just above the last step's closest pair (pairs
+            // move little in a step): if any pair is that close, the closest pair and
+            // every collision (closer than contact <= the radius) are among them, the
+            // same as within `range`; if none is, query `range`.
+            let first = (self.step_min * 1.1 + 1.0).clamp(contact, range);
+            let mut local2 = self.pairs_within(world, first, contact);
+            if local2 == f64::INFINITY && first < range {
+                local2 = self.pairs_within(world, range, contact);
             }
             let mut local = local2.sqrt();
+            self.step_min = local;
             if exact && local == f64::INFINITY {
                 local = self.scan_pairs(world, contact, false);
             }
@@ -187,6 +184,34 @@ impl Metrics {
                 self.robot_collisions += 1;
             }
         }
+    }
+
+    /// Pairs of alive robots within `r` through the grid, in the order of the full scan
+    /// (i ascending, then j): the pairs closer than `contact` (<= r) go to `colliding`;
+    /// returns the smallest squared distance (∞: no pair within r).
+    fn pairs_within(&mut self, world: &World, r: f64, contact: f64) -> f64 {
+        self.grid.rebuild(&world.pos, &world.alive, r);
+        // Squared distances, one sqrt at the end (as in `scan_pairs`): |p_i - p_j| is
+        // sqrt(|p_j - p_i|²) bit for bit (nalgebra's norm), and sqrt is monotonic.
+        let mut local2 = f64::INFINITY;
+        let (grid, near) = (&self.grid, &mut self.near);
+        for i in 0..world.n_robots() {
+            if !world.alive[i] {
+                continue;
+            }
+            near.clear();
+            grid.visit(&world.pos, &world.alive, i, r, |j, d2| {
+                if j > i {
+                    local2 = local2.min(d2);
+                    if crate::math::sqrt_below(d2, contact) {
+                        near.push(j as u32);
+                    }
+                }
+            });
+            near.sort_unstable();
+            self.colliding.extend(near.iter().map(|&j| (i as u32, j)));
+        }
+        local2
     }
 
     /// Smallest distance over all pairs of alive robots by a full scan; with `collide`
@@ -236,5 +261,56 @@ impl Metrics {
             }
             self.penetrating[i] = pen;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Sim;
+    use crate::math::Vec2;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A swarm above the exact-minimum size: the closest pair within range and the
+    /// collision onsets equal a scan of every pair, while pairs close in, spread out
+    /// (no pair within the first query's radius) and collide.
+    #[test]
+    fn closest_pair_and_collisions_equal_a_full_scan() {
+        let n = 500;
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let start: Vec<String> = (0..n).map(|i| format!("[{}.0, {}.0]", 40 * (i % 25), 40 * (i / 25))).collect();
+        let text = format!("name = \"m\"\nduration = 100.0\ncontroller = \"none\"\n[robots]\nradius = 1.5\npositions = [{}]\n", start.join(", "));
+        let mut sim = Sim::from_toml(&text, None).unwrap();
+        let contact = 2.0 * sim.world.spec.robot_radius;
+        let (mut want_min, mut want_hits, mut prev) = (f64::INFINITY, 0u64, Vec::<(usize, usize)>::new());
+        for step in 0..60 {
+            // Spread (spacing 40..160 m, nothing within 50 m at times) or jittered with a few close pairs.
+            let spacing = [40.0, 160.0, 12.0, 4.0][step % 4];
+            let pos: Vec<Vec2> = (0..n)
+                .map(|i| Vec2::new(spacing * (i % 25) as f64 + rng.random_range(-2.0..2.0), spacing * (i / 25) as f64 + rng.random_range(-2.0..2.0)))
+                .collect();
+            sim.world.pos.copy_from_slice(&pos);
+            sim.world.alive[(step * 7) % n] = step % 3 != 0;
+            sim.metrics.record(&sim.world, &sim.diag);
+            let mut now: Vec<(usize, usize)> = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    if sim.world.alive[i] && sim.world.alive[j] {
+                        let d = (pos[i] - pos[j]).norm();
+                        if d <= super::MIN_DISTANCE_RANGE {
+                            want_min = want_min.min(d);
+                        }
+                        if d < contact {
+                            now.push((i, j));
+                        }
+                    }
+                }
+            }
+            want_hits += now.iter().filter(|p| !prev.contains(p)).count() as u64;
+            prev = now;
+            assert_eq!(sim.metrics.min_robot_distance.to_bits(), want_min.to_bits(), "step {step}");
+            assert_eq!(sim.metrics.robot_collisions, want_hits, "step {step}");
+        }
+        assert!(want_hits > 0, "the test should see collisions");
     }
 }
