@@ -7,8 +7,9 @@
 //! nothing along a diagonal arm. Small formations are scanned directly. Ties go to the
 //! lowest node index either way, so every path gives the same answer.
 //!
-//! A second tree over a subset (`rebuild_subset`, the free nodes of case 4) keeps the
-//! filtered query fast when most nearby nodes are taken.
+//! A second index over a subset (`rebuild_subset`, the free nodes of case 4) keeps the
+//! filtered query fast when most nearby nodes are taken. Lines and V's skip the tree:
+//! `rebuild_on_rays` answers through the formation's rays (`ray_index`) instead.
 
 use serde::{Deserialize, Serialize};
 
@@ -49,7 +50,7 @@ impl NodeIndex {
 
     /// Rebuilds over the nodes `j` with `keep(j)` of a formation placed as rays from
     /// node 0 over the index ranges `arms` (`nodes::arm_ranges`; None for other shapes):
-    /// queries then need no tree, only a binary search per ray. Falls back to the tree
+    /// queries then need no tree, only a table lookup per ray. Falls back to the tree
     /// (`rebuild_subset`) when the nodes do not fit the rays.
     pub fn rebuild_on_rays(&mut self, nodes: &[Vec2], arms: Option<&[std::ops::Range<usize>]>, keep: impl Fn(usize) -> bool) {
         let fits = match arms {

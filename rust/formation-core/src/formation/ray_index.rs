@@ -1,8 +1,8 @@
-//! Nearest-node queries on a line or V formation in O(log N) per robot without a tree:
-//! its nodes lie evenly spaced on one or two rays from node 0 (§3.3,
-//! `nodes::arm_ranges`), so the nearest indexed node of a ray is one of the few next to
-//! the query point's projection on it, found by a binary search of the indexed nodes
-//! (all of them, or a subset such as the free nodes of case 4). The rays are fitted to
+//! Nearest-node queries on a line or V formation in O(1) per robot without a tree: its
+//! nodes lie evenly spaced on one or two rays from node 0 (§3.3, `nodes::arm_ranges`),
+//! so the nearest indexed node of a ray is one of the few next to the query point's
+//! projection on it, found through a rank table of the indexed nodes (all of them, or a
+//! subset such as the free nodes of case 4). The rays are fitted to
 //! the placed nodes and checked against every node; a query whose answer the bound
 //! below cannot guarantee to equal a full scan's (bit for bit, ties to the lower index)
 //! returns None, and the caller scans. Buffers are reused: refitting never allocates
