@@ -153,15 +153,12 @@ impl Metrics {
         if exact && use_brute(n, BRUTE_FORCE_MAX) {
             self.min_robot_distance = self.min_robot_distance.min(self.scan_pairs(world, contact, true));
         } else {
-            // Every pair within `range` through the grid, in the order of the full scan
-            // (i ascending, then j). In a swarm small enough for the exact minimum, a
-            // step with no pair that close takes the minimum from a full scan instead;
-            // otherwise the nearest pair is among these (sqrt is monotonic), and the
-            // collisions (closer than contact <= range) are all here either way.
-            // Query first within a radius just above the last step's closest pair (pairs
-            // move little in a step): if any pair is that close, the closest pair and
-            // every collision (closer than contact <= the radius) are among them, the
-            // same as within `range`; if none is, query `range`.
+            // The pairs within `range` through the grid. Asked first within just above
+            // the last step's closest distance (pairs move little in a step): if any pair
+            // is that close, the closest pair and every collision (closer than contact <=
+            // that radius) are among them, as within `range`; else `range` is queried. In
+            // a swarm small enough for the exact minimum, a step with no pair within
+            // `range` takes the minimum from a full scan instead.
             let first = (self.step_min * 1.1 + 1.0).clamp(contact, range);
             let mut local2 = self.pairs_within(world, first, contact);
             if local2 == f64::INFINITY && first < range {

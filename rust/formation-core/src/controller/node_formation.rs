@@ -17,7 +17,7 @@ use crate::field::rotate_around_obstacle::{direction_by_rule, magnitude, tangent
 use crate::formation::assign::{Goal, active_nodes, free_index, goal, settled_free_nodes};
 use crate::formation::leader::{LeaderState, StallParams};
 use crate::formation::node_index::NodeIndex;
-use crate::formation::nodes::{NodeShape, arm_ranges, circle_min_radius, formation_angle, heading, phi_min, place, velocities};
+use crate::formation::nodes::{NodeShape, circle_min_radius, formation_angle, heading, phi_min, place, velocities};
 use crate::math::{Vec2, unit_from, unit_from_or, vec2};
 use crate::scenario::{FormationShape, ScenarioConfig};
 use crate::world::World;
@@ -212,7 +212,7 @@ impl NodeFormation {
         self.place_nodes(world, &gains[l], &tv, l, diag);
         let fg = gains[l].follower();
         let shape = self.current.expect("placed");
-        self.index.rebuild_on_rays(&diag.nodes, arm_ranges(shape, diag.nodes.len()).as_ref().map(|a| &a[..]), |_| true);
+        self.index.rebuild_for_shape(shape, &diag.nodes, |_| true);
         active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active, &mut self.nearest);
         settled_free_nodes(shape, &diag.node_active, &mut self.settled);
         free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);

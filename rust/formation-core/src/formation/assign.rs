@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::math::Vec2;
 
 use super::node_index::NodeIndex;
-use super::nodes::{NodeShape, arm_ranges, predecessor};
+use super::nodes::{NodeShape, predecessor};
 
 /// What Algorithm 3.1 tells a follower to do.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -102,13 +102,12 @@ pub fn free_index(shape: NodeShape, nodes: &[Vec2], active: &[bool], settled: &[
     if ring && (1..nodes.len()).any(|j| settled[j]) {
         free.rebuild_subset(nodes, |j| j != 0 && settled[j]);
     } else {
-        let arms = arm_ranges(shape, nodes.len());
-        free.rebuild_on_rays(nodes, arms.as_ref().map(|a| &a[..]), |j| j != 0 && !active[j]);
+        free.rebuild_for_shape(shape, nodes, |j| j != 0 && !active[j]);
     }
 }
 
-/// Algorithm 3.1 for a follower at `p` whose `nearest_follower_node` is `nearest`: node 0 (the leader's) is never a follower's
-/// goal. With every other node taken, the robot is pulled to its nearest node anyway
+/// Algorithm 3.1 for a follower at `p` whose `nearest_follower_node` is `nearest`: node 0
+/// (the leader's) is never a follower's goal. With every other node taken, the robot is pulled to its nearest node anyway
 /// (robot–robot repulsion keeps it clear of the holder). `free` indexes the
 /// candidate nodes of case 4 (see [`free_index`]).
 pub fn goal(shape: NodeShape, nearest: Option<(usize, f64)>, free: &NodeIndex, nodes: &[Vec2], active: &[bool], p: Vec2, r_a: f64) -> Goal {

@@ -9,10 +9,11 @@
 //!
 //! A second index over a subset (`rebuild_subset`, the free nodes of case 4) keeps the
 //! filtered query fast when most nearby nodes are taken. Lines and V's skip the tree:
-//! `rebuild_on_rays` answers through the formation's rays (`ray_index`) instead.
+//! `rebuild_for_shape` answers through the formation's rays (`ray_index`) instead.
 
 use serde::{Deserialize, Serialize};
 
+use super::nodes::{NodeShape, arm_ranges};
 use super::ray_index::Rays;
 use crate::math::Vec2;
 use crate::world::grid::use_brute;
@@ -48,13 +49,13 @@ impl NodeIndex {
         self.rebuild_where(nodes, |_| true, !finite);
     }
 
-    /// Rebuilds over the nodes `j` with `keep(j)` of a formation placed as rays from
-    /// node 0 over the index ranges `arms` (`nodes::arm_ranges`; None for other shapes):
-    /// queries then need no tree, only a table lookup per ray. Falls back to the tree
-    /// (`rebuild_subset`) when the nodes do not fit the rays.
-    pub fn rebuild_on_rays(&mut self, nodes: &[Vec2], arms: Option<&[std::ops::Range<usize>]>, keep: impl Fn(usize) -> bool) {
-        let fits = match arms {
-            Some(a) if !use_brute(nodes.len(), BRUTE_FORCE_MAX) => self.rays.refit(nodes, a, &keep),
+    /// Rebuilds over the nodes `j` with `keep(j)` of `shape` as placed by `nodes::place`.
+    /// A line or V is indexed by its rays from node 0 (`nodes::arm_ranges`): queries then
+    /// need no tree, only a table lookup per ray. Other shapes, and nodes that do not fit
+    /// the rays, get the tree (`rebuild_subset`).
+    pub fn rebuild_for_shape(&mut self, shape: NodeShape, nodes: &[Vec2], keep: impl Fn(usize) -> bool) {
+        let fits = match arm_ranges(shape, nodes.len()) {
+            Some(arms) if !use_brute(nodes.len(), BRUTE_FORCE_MAX) => self.rays.refit(nodes, &arms, &keep),
             _ => false,
         };
         if fits {
@@ -92,52 +93,46 @@ impl NodeIndex {
 
     /// The node nearest to `p` among those indexed and `allowed`, with its distance.
     pub fn nearest(&self, nodes: &[Vec2], p: Vec2, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
-        self.nearest_below(nodes, p, f64::INFINITY, allowed)
-    }
-
-    /// `nearest(nodes, p, allowed)` if its distance is below `limit`, else None: the same
-    /// answer, but subtrees farther than `limit` are never visited (a robot far from
-    /// the formation costs O(log N), not a walk along it).
-    pub fn nearest_below(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
         if self.on_rays
-            && let Some(answer) = self.rays.nearest_below(nodes, p, limit, &allowed)
+            && let Some(answer) = self.rays.nearest(nodes, p, &allowed)
         {
             return answer;
         }
         if self.brute {
-            return scan(nodes, &self.order, p, limit, &allowed);
+            return scan(nodes, &self.order, p, &allowed);
         }
         let mut best: Option<(usize, f64)> = None;
-        self.search(nodes, p, limit, &allowed, 0, self.order.len(), &mut best);
+        self.search(nodes, p, &allowed, 0, self.order.len(), &mut best);
         best
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn search(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: &impl Fn(usize) -> bool, lo: usize, hi: usize, best: &mut Option<(usize, f64)>) {
+    fn search(&self, nodes: &[Vec2], p: Vec2, allowed: &impl Fn(usize) -> bool, lo: usize, hi: usize, best: &mut Option<(usize, f64)>) {
         if lo >= hi {
             return;
         }
         let mid = lo + (hi - lo) / 2;
-        let [a, b] = self.bounds[mid];
-        let gap = Vec2::new((a.x - p.x).max(p.x - b.x).max(0.0), (a.y - p.y).max(p.y - b.y).max(0.0));
-        let bound = best.map_or(limit, |(_, d)| d) * (1.0 + PRUNE_MARGIN);
-        // `a > b²`: a NaN never prunes.
-        if gap.norm_squared() > bound * bound {
-            return;
+        if let Some((_, d)) = *best {
+            let [a, b] = self.bounds[mid];
+            let gap = Vec2::new((a.x - p.x).max(p.x - b.x).max(0.0), (a.y - p.y).max(p.y - b.y).max(0.0));
+            let bound = d * (1.0 + PRUNE_MARGIN);
+            // `a > b²`: a NaN never prunes.
+            if gap.norm_squared() > bound * bound {
+                return;
+            }
         }
         let j = self.order[mid] as usize;
-        offer(nodes, p, j, limit, allowed, best);
+        offer(nodes, p, j, allowed, best);
         let diff = if self.axis[mid] == 0 { p.x - nodes[j].x } else { p.y - nodes[j].y };
         let (near, far) = if diff < 0.0 { ((lo, mid), (mid + 1, hi)) } else { ((mid + 1, hi), (lo, mid)) };
-        self.search(nodes, p, limit, allowed, near.0, near.1, best);
-        self.search(nodes, p, limit, allowed, far.0, far.1, best);
+        self.search(nodes, p, allowed, near.0, near.1, best);
+        self.search(nodes, p, allowed, far.0, far.1, best);
     }
 }
 
 /// `offer` over `order` (ascending node indices), taking a square root only for a node
 /// nearer in squared distance than the best: a later node never wins a tie, and
 /// sqrt is monotonic, so `d2 >= best d2` cannot win.
-fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, limit: f64, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
     let mut best: Option<(usize, f64)> = None;
     let mut best2 = f64::INFINITY;
     for &j in order {
@@ -147,13 +142,8 @@ fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, limit: f64, allowed: &impl Fn(us
         }
         let d2 = (p - nodes[j]).norm_squared();
         match best {
-            // As `offer`: the first allowed node below `limit` (or at a NaN distance).
-            None => {
-                let d = d2.sqrt();
-                if !(d >= limit) {
-                    (best, best2) = (Some((j, d)), d2);
-                }
-            }
+            // As `offer`: the first allowed node (even at a NaN distance).
+            None => (best, best2) = (Some((j, d2.sqrt())), d2),
             Some((_, bd)) if d2 < best2 => {
                 let d = d2.sqrt();
                 if d < bd {
@@ -166,13 +156,12 @@ fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, limit: f64, allowed: &impl Fn(us
     best
 }
 
-/// Offers node j: kept if allowed, below `limit` (a NaN distance is not refused) and
-/// nearer than the best so far (ties to the lower index).
+/// Offers node j: kept if allowed and nearer than the best so far (ties to the lower index).
 #[inline]
-fn offer(nodes: &[Vec2], p: Vec2, j: usize, limit: f64, allowed: &impl Fn(usize) -> bool, best: &mut Option<(usize, f64)>) {
+fn offer(nodes: &[Vec2], p: Vec2, j: usize, allowed: &impl Fn(usize) -> bool, best: &mut Option<(usize, f64)>) {
     if allowed(j) {
         let d = (p - nodes[j]).norm();
-        if !(d >= limit) && best.is_none_or(|(bj, bd)| d < bd || (d == bd && j < bj)) {
+        if best.is_none_or(|(bj, bd)| d < bd || (d == bd && j < bj)) {
             *best = Some((j, d));
         }
     }
@@ -229,11 +218,6 @@ mod tests {
                 assert_eq!(idx.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |_| true), "n={n} p={p:?}");
                 assert_eq!(idx.nearest(&nodes, p, allowed), brute.nearest(&nodes, p, allowed), "n={n} p={p:?} filtered");
                 assert_eq!(free.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |j| j % 7 == 3), "n={n} p={p:?} subset");
-                for limit in [0.0, 1.0, 25.0, 300.0] {
-                    let want = brute.nearest(&nodes, p, |_| true).filter(|(_, d)| *d < limit);
-                    assert_eq!(idx.nearest_below(&nodes, p, limit, |_| true), want, "n={n} p={p:?} limit={limit}");
-                    assert_eq!(brute.nearest_below(&nodes, p, limit, |_| true), want, "n={n} p={p:?} limit={limit} (scan)");
-                }
             }
             assert_eq!(idx.nearest(&nodes, Vec2::zeros(), |_| false), None);
         }
@@ -243,16 +227,16 @@ mod tests {
     /// next to the query (then it scans).
     #[test]
     fn ray_layout_equals_brute_force() {
-        use crate::formation::nodes::{NodeShape, arm_ranges, place};
+        use crate::formation::nodes::place;
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let (n, shape) = (2001, NodeShape::V { phi: 1.7 });
         let mut nodes = vec![Vec2::zeros(); n];
         place(shape, Vec2::new(50.0, -20.0), Vec2::new(400.0, 300.0), Vec2::new(0.8, 0.6), 60.0, &mut nodes);
         let mut idx = NodeIndex::default();
-        idx.rebuild_on_rays(&nodes, arm_ranges(shape, n).as_ref().map(|a| &a[..]), |_| true);
+        idx.rebuild_for_shape(shape, &nodes, |_| true);
         assert!(idx.on_rays, "a placed V fits its rays");
         let mut free = NodeIndex::default();
-        free.rebuild_on_rays(&nodes, arm_ranges(shape, n).as_ref().map(|a| &a[..]), |j| j != 0 && j % 5 != 2);
+        free.rebuild_for_shape(shape, &nodes, |j| j != 0 && j % 5 != 2);
         assert!(free.on_rays);
         let mut brute = NodeIndex::default();
         brute.rebuild(&nodes, f64::NAN);
@@ -261,7 +245,7 @@ mod tests {
             let refuse = |j: usize| j % 7 != 3;
             assert_eq!(idx.nearest(&nodes, p, |j| j != 0), brute.nearest(&nodes, p, |j| j != 0), "p={p:?}");
             assert_eq!(idx.nearest(&nodes, p, refuse), brute.nearest(&nodes, p, refuse), "p={p:?} filtered");
-            assert_eq!(idx.nearest_below(&nodes, p, 25.0, |_| true), brute.nearest_below(&nodes, p, 25.0, |_| true), "p={p:?}");
+            assert_eq!(idx.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |_| true), "p={p:?}");
             assert_eq!(free.nearest(&nodes, p, |_| true), brute.nearest(&nodes, p, |j| j != 0 && j % 5 != 2), "p={p:?} subset");
         }
     }

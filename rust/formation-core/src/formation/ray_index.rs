@@ -101,9 +101,9 @@ impl Rays {
         covered == nodes.len()
     }
 
-    /// The nearest indexed and allowed node to `p` and its distance if that is below
-    /// `limit` (as `NodeIndex::nearest_below`); None when this cannot be guaranteed here.
-    pub fn nearest_below(&self, nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<Option<(usize, f64)>> {
+    /// The nearest indexed and allowed node to `p` and its distance (as
+    /// `NodeIndex::nearest`); None when this cannot be guaranteed here.
+    pub fn nearest(&self, nodes: &[Vec2], p: Vec2, allowed: impl Fn(usize) -> bool) -> Option<Option<(usize, f64)>> {
         if !(p.x.is_finite() && p.y.is_finite()) {
             return None;
         }
@@ -159,7 +159,7 @@ impl Rays {
                 return None;
             }
         }
-        Some(best.filter(|(_, d)| *d < limit))
+        Some(best)
     }
 }
 
@@ -180,11 +180,11 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    fn scan(nodes: &[Vec2], p: Vec2, limit: f64, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+    fn scan(nodes: &[Vec2], p: Vec2, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
         for (j, q) in nodes.iter().enumerate() {
             let d = (p - q).norm();
-            if allowed(j) && d < limit && best.is_none_or(|(_, bd)| d < bd) {
+            if allowed(j) && best.is_none_or(|(_, bd)| d < bd) {
                 best = Some((j, d));
             }
         }
@@ -217,18 +217,18 @@ mod tests {
                     if q % 11 == 0 {
                         p = nodes[rng.random_range(0..n)];
                     }
-                    for (limit, filter) in [(f64::INFINITY, false), (f64::INFINITY, true), (25.0, false)] {
+                    for filter in [false, true] {
                         let allowed = |j: usize| !filter || j != 0;
                         queries += 1;
-                        if let Some(got) = rays.nearest_below(&nodes, p, limit, allowed) {
+                        if let Some(got) = rays.nearest(&nodes, p, allowed) {
                             answered += 1;
-                            assert_eq!(got, scan(&nodes, p, limit, allowed), "{shape:?} n={n} p={p:?} limit={limit} filter={filter}");
+                            assert_eq!(got, scan(&nodes, p, allowed), "{shape:?} n={n} p={p:?} filter={filter}");
                         }
-                        queries += 1;
-                        if let Some(got) = free.nearest_below(&nodes, p, limit, |_| true) {
-                            answered += 1;
-                            assert_eq!(got, scan(&nodes, p, limit, |j| j != 0 && j % 3 != 1), "subset {shape:?} n={n} p={p:?} limit={limit}");
-                        }
+                    }
+                    queries += 1;
+                    if let Some(got) = free.nearest(&nodes, p, |_| true) {
+                        answered += 1;
+                        assert_eq!(got, scan(&nodes, p, |j| j != 0 && j % 3 != 1), "subset {shape:?} n={n} p={p:?}");
                     }
                 }
             }
