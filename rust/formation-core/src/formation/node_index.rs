@@ -158,7 +158,7 @@ fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool
 
 /// Offers node j: kept if allowed and nearer than the best so far (ties to the lower index).
 #[inline]
-fn offer(nodes: &[Vec2], p: Vec2, j: usize, allowed: &impl Fn(usize) -> bool, best: &mut Option<(usize, f64)>) {
+pub(super) fn offer(nodes: &[Vec2], p: Vec2, j: usize, allowed: &impl Fn(usize) -> bool, best: &mut Option<(usize, f64)>) {
     if allowed(j) {
         let d = (p - nodes[j]).norm();
         if best.is_none_or(|(bj, bd)| d < bd || (d == bd && j < bj)) {

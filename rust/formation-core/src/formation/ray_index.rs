@@ -12,6 +12,7 @@ use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
+use super::node_index::offer;
 use crate::math::{Vec2, cross};
 
 /// Indexed nodes offered on each side of the projection.
@@ -108,15 +109,13 @@ impl Rays {
             return None;
         }
         let mut best: Option<(usize, f64)> = None;
+        // Offers node j (the tie rule of every query); false if `allowed` refuses it.
         let mut offer = |j: usize| -> bool {
-            if !allowed(j) {
-                return false;
+            let ok = allowed(j);
+            if ok {
+                offer(nodes, p, j, &|_| true, &mut best);
             }
-            let d = (p - nodes[j]).norm();
-            if best.is_none_or(|(bj, bd)| d < bd || (d == bd && j < bj)) {
-                best = Some((j, d));
-            }
-            true
+            ok
         };
         if self.with_origin {
             offer(0);
