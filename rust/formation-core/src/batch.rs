@@ -104,8 +104,12 @@ impl Batch {
         if actions.len() != a * b {
             return Err(CoreError::action("actions", format!("expected {} values ({b} envs × {a}), got {}", a * b, actions.len())));
         }
-        for (i, (t, act)) in self.tasks.iter().zip(actions.chunks(a.max(1))).enumerate() {
-            t.check(act).map_err(|e| with_env(e, i))?;
+        // Checked in parallel; only a failure scans in order for the first bad env.
+        let ok = self.tasks.par_iter().zip(actions.par_chunks(a.max(1))).with_min_len(MIN_PER_THREAD).all(|(t, act)| t.check(act).is_ok());
+        if !ok {
+            for (i, (t, act)) in self.tasks.iter().zip(actions.chunks(a.max(1))).enumerate() {
+                t.check(act).map_err(|e| with_env(e, i))?;
+            }
         }
         let n = self.task0().n_robots();
         let od = n * self.task0().obs_dim();
@@ -126,7 +130,7 @@ impl Batch {
             .enumerate()
             .with_min_len(MIN_PER_THREAD)
             .try_for_each(|(i, (((((((((((t, act), o), fo), ar), al), te), rw), tm), tr), sc), rs))| {
-                let r = t.step(act).map_err(|e| with_env(e, i))?;
+                let r = t.step_checked(act).map_err(|e| with_env(e, i))?;
                 t.agent_rewards(ar);
                 al.copy_from_slice(&t.sim.world.alive);
                 te.copy_from_slice(&t.rewards.terms());

@@ -209,6 +209,12 @@ impl Task {
     /// One step under action `a`; invalid actions change nothing.
     pub fn step(&mut self, a: &[f32]) -> Result<StepResult> {
         self.check(a)?;
+        self.step_checked(a)
+    }
+
+    /// `step` for an action `check` has accepted in this state.
+    pub(crate) fn step_checked(&mut self, a: &[f32]) -> Result<StepResult> {
+        debug_assert!(self.check(a).is_ok());
         let max_accel = self.sim.world.spec.limits.max_accel;
         self.counted.copy_from_slice(&self.sim.world.alive);
         match self.cfg.action.mode {
