@@ -162,6 +162,36 @@ mod tests {
     use crate::scenario::random::{Family, Split};
     use crate::task::{ActionConfig, Source};
 
+    /// Bad actions in several envs: the error names the first, and no task moved.
+    #[test]
+    fn bad_actions_name_the_first_bad_env_and_change_nothing() {
+        let cfg = TaskConfig {
+            source: Source::Family { family: Family::Shape, robots: 4, split: Split::Train },
+            action: ActionConfig::default(),
+            obs: ObsConfig::default(),
+            reward: RewardConfig::default(),
+            max_steps: None,
+            terminate_on_success: None,
+            trail_len: 0,
+        };
+        let b = 40;
+        let mut batch = Batch::new(cfg, b).unwrap();
+        let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
+        let mut obs = vec![0.0; b * n * d];
+        batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut obs).unwrap();
+        let before: Vec<_> = batch.tasks.iter().map(|t| t.sim.world.pos.clone()).collect();
+        let mut act = vec![0.1f32; a * b];
+        act[37 * a + 3] = f32::INFINITY;
+        act[9 * a + 1] = f32::NAN;
+        let (mut fo, mut rw, mut ar, mut al, mut te) = (vec![0.0; b * n * d], vec![0.0; b], vec![0.0; b * n], vec![false; b * n], vec![0.0; b * 5]);
+        let (mut tm, mut tr, mut sc, mut rs) = (vec![false; b], vec![false; b], vec![false; b], vec![false; b]);
+        let out = BatchOut { obs: &mut obs, final_obs: &mut fo, reward: &mut rw, agent_reward: &mut ar, alive: &mut al, terms: &mut te,
+            terminated: &mut tm, truncated: &mut tr, success: &mut sc, reset: &mut rs };
+        let err = batch.step(&act, true, out).unwrap_err().to_string();
+        assert!(err.contains("action[9]") && err.contains("NaN"), "{err}");
+        assert!(batch.tasks.iter().zip(&before).all(|(t, p)| &t.sim.world.pos == p));
+    }
+
     /// A batch (metrics off) follows the same trajectories as single tasks (metrics on),
     /// across autoresets of a randomized family.
     #[test]
