@@ -5,6 +5,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh "dev,render,train"
 . .venv/bin/activate
+# Formatting is part of the tests where the toolchain has rustfmt (rustfmt.toml).
+if cargo fmt --version >/dev/null 2>&1; then
+    echo "== cargo fmt --check =="
+    cargo fmt --all --check
+else
+    echo "== cargo fmt: rustfmt not installed, formatting not checked =="
+fi
 echo "== cargo test --workspace =="
 cargo test --workspace -q
 echo "== pytest =="

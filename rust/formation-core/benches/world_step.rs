@@ -38,7 +38,13 @@ fn sim(controller: &str, n: usize, m: usize, noise: bool) -> Sim {
 
 /// Fewer samples for the big swarms so the whole suite stays within a few minutes.
 fn configure(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, n: usize) {
-    let (samples, secs) = if n >= 10_000 { (10, 3) } else if n >= 1000 { (15, 2) } else { (30, 1) };
+    let (samples, secs) = if n >= 10_000 {
+        (10, 3)
+    } else if n >= 1000 {
+        (15, 2)
+    } else {
+        (30, 1)
+    };
     g.sample_size(samples).measurement_time(Duration::from_secs(secs)).warm_up_time(Duration::from_millis(500));
 }
 

@@ -185,8 +185,18 @@ mod tests {
         act[9 * a + 1] = f32::NAN;
         let (mut fo, mut rw, mut ar, mut al, mut te) = (vec![0.0; b * n * d], vec![0.0; b], vec![0.0; b * n], vec![false; b * n], vec![0.0; b * 5]);
         let (mut tm, mut tr, mut sc, mut rs) = (vec![false; b], vec![false; b], vec![false; b], vec![false; b]);
-        let out = BatchOut { obs: &mut obs, final_obs: &mut fo, reward: &mut rw, agent_reward: &mut ar, alive: &mut al, terms: &mut te,
-            terminated: &mut tm, truncated: &mut tr, success: &mut sc, reset: &mut rs };
+        let out = BatchOut {
+            obs: &mut obs,
+            final_obs: &mut fo,
+            reward: &mut rw,
+            agent_reward: &mut ar,
+            alive: &mut al,
+            terms: &mut te,
+            terminated: &mut tm,
+            truncated: &mut tr,
+            success: &mut sc,
+            reset: &mut rs,
+        };
         let err = batch.step(&act, true, out).unwrap_err().to_string();
         assert!(err.contains("action[9]") && err.contains("NaN"), "{err}");
         assert!(batch.tasks.iter().zip(&before).all(|(t, p)| &t.sim.world.pos == p));
@@ -221,8 +231,18 @@ mod tests {
         let mut resets = 0;
         for step in 0..100 {
             let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
-            let out = BatchOut { obs: &mut obs, final_obs: &mut fo, reward: &mut rw, agent_reward: &mut ar, alive: &mut al, terms: &mut te,
-                terminated: &mut tm, truncated: &mut tr, success: &mut sc, reset: &mut rs };
+            let out = BatchOut {
+                obs: &mut obs,
+                final_obs: &mut fo,
+                reward: &mut rw,
+                agent_reward: &mut ar,
+                alive: &mut al,
+                terms: &mut te,
+                terminated: &mut tm,
+                truncated: &mut tr,
+                success: &mut sc,
+                reset: &mut rs,
+            };
             batch.step(&act, true, out).unwrap();
             resets += rs.iter().filter(|r| **r).count();
             for (i, t) in singles.iter_mut().enumerate() {

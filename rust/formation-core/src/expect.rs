@@ -120,16 +120,7 @@ fn outcome(e: &ExpectConfig, a: &Acc) -> Outcome {
         Stat::FirstChange => a.first_change,
     };
     let pass = measured.is_some_and(|m| e.min.is_none_or(|lo| m >= lo) && e.max.is_none_or(|hi| m <= hi));
-    Outcome {
-        claim: e.claim.clone(),
-        source: e.source.clone(),
-        note: e.note.clone(),
-        measure: describe(e),
-        measured,
-        min: e.min,
-        max: e.max,
-        pass,
-    }
+    Outcome { claim: e.claim.clone(), source: e.source.clone(), note: e.note.clone(), measure: describe(e), measured, min: e.min, max: e.max, pass }
 }
 
 fn describe(e: &ExpectConfig) -> String {
@@ -161,11 +152,7 @@ fn serde_plain<T: Serialize>(v: &T) -> String {
 
 fn target_of(world: &World, diag: &Diagnostics, robot: usize) -> Option<usize> {
     let g = diag.group.get(robot).copied().unwrap_or(0);
-    if g >= 0 && (g as usize) < world.targets.len() && world.targets[g as usize].present {
-        Some(g as usize)
-    } else {
-        world.first_present_target()
-    }
+    if g >= 0 && (g as usize) < world.targets.len() && world.targets[g as usize].present { Some(g as usize) } else { world.first_present_target() }
 }
 
 /// The per-step value of an expectation's quantity (NaN when undefined now).
@@ -184,7 +171,13 @@ fn quantity(e: &ExpectConfig, w: &World, d: &Diagnostics, m: &Metrics) -> f64 {
             _ => f64::NAN,
         },
         Quantity::MaxSpeed => (0..w.n_robots()).filter(|&i| alive(i)).map(|i| w.vel[i].norm()).fold(f64::NAN, f64::max),
-        Quantity::RobotSpeed => if alive(r) { w.vel[r].norm() } else { f64::NAN },
+        Quantity::RobotSpeed => {
+            if alive(r) {
+                w.vel[r].norm()
+            } else {
+                f64::NAN
+            }
+        }
         Quantity::MinRobotDistance => {
             let n = w.n_robots();
             let mut best = f64::NAN;
@@ -199,7 +192,11 @@ fn quantity(e: &ExpectConfig, w: &World, d: &Diagnostics, m: &Metrics) -> f64 {
         }
         Quantity::MaxRobotDistance => {
             let n = w.n_robots();
-            (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| alive(i) && alive(j)).map(|(i, j)| (w.pos[i] - w.pos[j]).norm()).fold(f64::NAN, f64::max)
+            (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .filter(|&(i, j)| alive(i) && alive(j))
+                .map(|(i, j)| (w.pos[i] - w.pos[j]).norm())
+                .fold(f64::NAN, f64::max)
         }
         Quantity::MinObstacleClearance => (0..w.n_robots())
             .filter(|&i| alive(i))
@@ -227,7 +224,13 @@ fn quantity(e: &ExpectConfig, w: &World, d: &Diagnostics, m: &Metrics) -> f64 {
             seen.count_ones() as f64
         }
         Quantity::FreeRobots => (0..w.n_robots()).filter(|&i| alive(i) && d.role[i] == Role::Free).count() as f64,
-        Quantity::Member => if alive(r) { f64::from(u8::from(d.role[r] != Role::Free)) } else { f64::NAN },
+        Quantity::Member => {
+            if alive(r) {
+                f64::from(u8::from(d.role[r] != Role::Free))
+            } else {
+                f64::NAN
+            }
+        }
         Quantity::RAlphaK => d.r_alpha_k,
         Quantity::RotationDirection => d.rot_dir.iter().map(|c| *c as f64).sum(),
         Quantity::Collisions => m.robot_collisions as f64,
@@ -238,7 +241,13 @@ fn quantity(e: &ExpectConfig, w: &World, d: &Diagnostics, m: &Metrics) -> f64 {
             let s = e.spacing.unwrap_or(0.0);
             subset(e, w).map(|i| (nearest(e, w, i) - s).abs()).fold(f64::NAN, f64::max)
         }
-        Quantity::NeighbourDistance => if alive(r) { nearest(e, w, r) } else { f64::NAN },
+        Quantity::NeighbourDistance => {
+            if alive(r) {
+                nearest(e, w, r)
+            } else {
+                f64::NAN
+            }
+        }
         Quantity::TargetRelativeSpeed => match target_of(w, d, r) {
             Some(k) if alive(r) => (w.vel[r] - w.targets[k].vel).norm(),
             _ => f64::NAN,

@@ -2,12 +2,12 @@
 //! with the artificial-vector-field (AVF) formation controller of A. D. Dang (2017).
 //! Pure Rust; the Python bindings live in `formation-py`.
 
+pub mod batch;
 pub mod controller;
 pub mod error;
 pub mod expect;
 pub mod field;
 pub mod formation;
-pub mod batch;
 pub mod math;
 pub mod metrics;
 pub mod observe;

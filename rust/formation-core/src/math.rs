@@ -128,7 +128,9 @@ mod tests {
             let mut x = r2;
             for _ in 0..4 {
                 cases.push(x);
-                if x > 0.0 { x = f64::from_bits(x.to_bits() - 1); }
+                if x > 0.0 {
+                    x = f64::from_bits(x.to_bits() - 1);
+                }
             }
             for d2 in cases {
                 assert_eq!(sqrt_below(d2, r), d2.sqrt() < r, "d2={d2:e} r={r}");
@@ -161,8 +163,7 @@ mod tests {
             let a = k as f64 * 0.77;
             let w = wrap_angle(a);
             assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI + 1e-12);
-            assert!(((a - w) / std::f64::consts::TAU).fract().abs() < 1e-9
-                || (1.0 - ((a - w) / std::f64::consts::TAU).fract().abs()) < 1e-9);
+            assert!(((a - w) / std::f64::consts::TAU).fract().abs() < 1e-9 || (1.0 - ((a - w) / std::f64::consts::TAU).fract().abs()) < 1e-9);
         }
     }
 }

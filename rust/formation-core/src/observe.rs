@@ -275,7 +275,14 @@ mod tests {
         for cap in [1, 2, 6, 17] {
             for len in [0, 1, 5, 40] {
                 // Few distinct keys, so ties are common.
-                let items: Vec<(f64, u32)> = (0..len).map(|i| { x ^= x << 13; x ^= x >> 7; x ^= x << 17; ((x % 7) as f64 * 0.5, i) }).collect();
+                let items: Vec<(f64, u32)> = (0..len)
+                    .map(|i| {
+                        x ^= x << 13;
+                        x ^= x >> 7;
+                        x ^= x << 17;
+                        ((x % 7) as f64 * 0.5, i)
+                    })
+                    .collect();
                 let mut b = Vec::new();
                 for &(k, i) in items.iter().rev() {
                     insert_nearest(&mut b, cap, k, i);

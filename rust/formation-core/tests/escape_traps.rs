@@ -12,14 +12,30 @@ struct Trap {
 }
 
 const TRAPS: &[Trap] = &[
-    Trap { label: "U opening south", robot: [0.0, -400.0], target: [0.0, 300.0],
-        obstacles: "[[obstacles]]\nu_shape = { center = [0.0, 0.0], width = 250.0, depth = 180.0, thickness = 15.0, opening = \"south\" }" },
-    Trap { label: "small U opening east", robot: [500.0, 0.0], target: [-300.0, 10.0],
-        obstacles: "[[obstacles]]\nu_shape = { center = [0.0, 0.0], width = 120.0, depth = 100.0, thickness = 10.0, opening = \"east\" }" },
-    Trap { label: "deep U, target off-axis", robot: [-450.0, 0.0], target: [400.0, 150.0],
-        obstacles: "[[obstacles]]\nu_shape = { center = [0.0, 0.0], width = 300.0, depth = 400.0, thickness = 20.0, opening = \"west\" }" },
-    Trap { label: "U of segments and a polygon base", robot: [-400.0, 0.0], target: [300.0, 0.0],
-        obstacles: "[[obstacles]]\nsegment = { a = [-100.0, 120.0], b = [100.0, 120.0] }\n[[obstacles]]\nsegment = { a = [-100.0, -120.0], b = [100.0, -120.0] }\n[[obstacles]]\npolygon = { points = [[100.0, -130.0], [130.0, -130.0], [130.0, 130.0], [100.0, 130.0]] }" },
+    Trap {
+        label: "U opening south",
+        robot: [0.0, -400.0],
+        target: [0.0, 300.0],
+        obstacles: "[[obstacles]]\nu_shape = { center = [0.0, 0.0], width = 250.0, depth = 180.0, thickness = 15.0, opening = \"south\" }",
+    },
+    Trap {
+        label: "small U opening east",
+        robot: [500.0, 0.0],
+        target: [-300.0, 10.0],
+        obstacles: "[[obstacles]]\nu_shape = { center = [0.0, 0.0], width = 120.0, depth = 100.0, thickness = 10.0, opening = \"east\" }",
+    },
+    Trap {
+        label: "deep U, target off-axis",
+        robot: [-450.0, 0.0],
+        target: [400.0, 150.0],
+        obstacles: "[[obstacles]]\nu_shape = { center = [0.0, 0.0], width = 300.0, depth = 400.0, thickness = 20.0, opening = \"west\" }",
+    },
+    Trap {
+        label: "U of segments and a polygon base",
+        robot: [-400.0, 0.0],
+        target: [300.0, 0.0],
+        obstacles: "[[obstacles]]\nsegment = { a = [-100.0, 120.0], b = [100.0, 120.0] }\n[[obstacles]]\nsegment = { a = [-100.0, -120.0], b = [100.0, -120.0] }\n[[obstacles]]\npolygon = { points = [[100.0, -130.0], [130.0, -130.0], [130.0, 130.0], [100.0, 130.0]] }",
+    },
 ];
 
 fn sim(t: &Trap, rotational: bool) -> Sim {
@@ -54,8 +70,12 @@ fn potential_fields_stall_and_the_hybrid_field_escapes() {
 
 #[test]
 fn long_wall_is_passed() {
-    let t = Trap { label: "long wall", robot: [-300.0, 20.0], target: [300.0, 0.0],
-        obstacles: "[[obstacles]]\nwall = { a = [0.0, -400.0], b = [0.0, 400.0], thickness = 20.0 }" };
+    let t = Trap {
+        label: "long wall",
+        robot: [-300.0, 20.0],
+        target: [300.0, 0.0],
+        obstacles: "[[obstacles]]\nwall = { a = [0.0, -400.0], b = [0.0, 400.0], thickness = 20.0 }",
+    };
     let mut s = sim(&t, true);
     while !s.finished() {
         s.step(Action::Avf).unwrap();

@@ -4,9 +4,7 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, PI, TAU};
 
-use formation_core::formation::nodes::{
-    NodeShape, circle_min_radius, formation_angle, heading, phi_min, place, predecessor, velocities,
-};
+use formation_core::formation::nodes::{NodeShape, circle_min_radius, formation_angle, heading, phi_min, place, predecessor, velocities};
 use formation_core::math::{Vec2, angle_of, vec2, wrap_angle};
 
 const D: f64 = 60.0;

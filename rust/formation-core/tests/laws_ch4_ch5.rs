@@ -93,10 +93,7 @@ segment = {{ a = [0.0, 40.0], b = [30.0, 40.0] }}
 const SPECIAL: [(f64, f64); 8] = [(50.0, 50.0), (0.0, 0.0), (20.0, 20.0), (25.0, 20.0), (70.0, 5.0), (60.0, 10.0), (30.0, 40.0), (15.0, 40.0)];
 
 fn point() -> impl Strategy<Value = Vec2> {
-    prop_oneof![
-        (0usize..SPECIAL.len()).prop_map(|k| vec2(SPECIAL[k].0, SPECIAL[k].1)),
-        (-20.0f64..120.0, -20.0f64..120.0).prop_map(|(x, y)| vec2(x, y)),
-    ]
+    prop_oneof![(0usize..SPECIAL.len()).prop_map(|k| vec2(SPECIAL[k].0, SPECIAL[k].1)), (-20.0f64..120.0, -20.0f64..120.0).prop_map(|(x, y)| vec2(x, y)),]
 }
 
 fn check_finite(controller: &str, positions: &[Vec2], velocities: &[Vec2]) {

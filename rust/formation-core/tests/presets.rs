@@ -62,19 +62,34 @@ macro_rules! presets {
 }
 
 presets!(
-    ch2_free, ch2_moving, ch2_trap_potential, ch2_trap_rotational,
-    ch3_collinear_angles, ch3_collinear_heading, ch3_collinear_leader_trap, ch3_leader_trap,
-    ch3_noise_angle, ch3_noise_obstacles, ch3_v_to_circle,
-    ch4_link_four, ch4_narrow_four, ch4_narrow_seven, ch4_u_shape_a, ch4_u_shape_b, ch4_wall,
-    ch5_merge_four, ch5_merge_seven, ch5_split, ch5_split_balanced, ch5_split_four,
+    ch2_free,
+    ch2_moving,
+    ch2_trap_potential,
+    ch2_trap_rotational,
+    ch3_collinear_angles,
+    ch3_collinear_heading,
+    ch3_collinear_leader_trap,
+    ch3_leader_trap,
+    ch3_noise_angle,
+    ch3_noise_obstacles,
+    ch3_v_to_circle,
+    ch4_link_four,
+    ch4_narrow_four,
+    ch4_narrow_seven,
+    ch4_u_shape_a,
+    ch4_u_shape_b,
+    ch4_wall,
+    ch5_merge_four,
+    ch5_merge_seven,
+    ch5_split,
+    ch5_split_balanced,
+    ch5_split_four,
 );
 
 #[test]
 fn every_preset_is_checked_and_cites_its_figure() {
-    let mut files: Vec<String> = std::fs::read_dir(dir())
-        .expect("the presets directory")
-        .filter_map(|e| e.ok()?.path().file_stem()?.to_str().map(str::to_string))
-        .collect();
+    let mut files: Vec<String> =
+        std::fs::read_dir(dir()).expect("the presets directory").filter_map(|e| e.ok()?.path().file_stem()?.to_str().map(str::to_string)).collect();
     files.sort();
     assert_eq!(files, NAMES, "a test per preset file");
     for name in NAMES {

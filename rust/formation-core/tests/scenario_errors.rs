@@ -93,11 +93,31 @@ fn range_errors() {
         ("positions = [[0.0, 0.0]]", "positions = [[0.0, 0.0]]\nmax_speed = 0.0", "robots.max_speed = 0: must be > 0 (line 7)"),
         ("positions = [[0.0, 0.0]]", "positions = [[0.0, 0.0]]\nmax_accel = -2.0", "robots.max_accel = -2: must be > 0 (line 7)"),
         ("positions = [[0.0, 0.0]]", "positions = []", "robots.positions = []: must list at least one [x, y] (line 6)"),
-        ("positions = [[0.0, 0.0]]", "positions = [[0.0, 0.0]]\nbreaks = [{ robot = 3, at = 1.0 }]", "robots.breaks[0].robot = 3: must be a robot index in 0..1 (line 7)"),
-        ("circle = { center = [50.0, 0.0], radius = 5.0 }", "segment = { a = [1.0, 1.0], b = [1.0, 1.0] }", "obstacles[0].segment.b = [1, 1]: must differ from `a` (zero-length segment) (line 12)"),
-        ("circle = { center = [50.0, 0.0], radius = 5.0 }", "rectangle = { min = [0.0, 0.0], max = [0.0, 5.0] }", "obstacles[0].rectangle.max = [0, 5]: must be > min = [0, 0] in both coordinates (line 12)"),
-        ("circle = { center = [50.0, 0.0], radius = 5.0 }", "wall = { a = [0.0, 0.0], b = [5.0, 0.0], thickness = 0.0 }", "obstacles[0].wall.thickness = 0: must be > 0 (line 12)"),
-        ("circle = { center = [50.0, 0.0], radius = 5.0 }", "u_shape = { center = [0.0, 0.0], width = 30.0, depth = 50.0, thickness = 20.0, opening = \"west\" }", "obstacles[0].u_shape.thickness = 20: must be < width / 2 = 15 (line 12)"),
+        (
+            "positions = [[0.0, 0.0]]",
+            "positions = [[0.0, 0.0]]\nbreaks = [{ robot = 3, at = 1.0 }]",
+            "robots.breaks[0].robot = 3: must be a robot index in 0..1 (line 7)",
+        ),
+        (
+            "circle = { center = [50.0, 0.0], radius = 5.0 }",
+            "segment = { a = [1.0, 1.0], b = [1.0, 1.0] }",
+            "obstacles[0].segment.b = [1, 1]: must differ from `a` (zero-length segment) (line 12)",
+        ),
+        (
+            "circle = { center = [50.0, 0.0], radius = 5.0 }",
+            "rectangle = { min = [0.0, 0.0], max = [0.0, 5.0] }",
+            "obstacles[0].rectangle.max = [0, 5]: must be > min = [0, 0] in both coordinates (line 12)",
+        ),
+        (
+            "circle = { center = [50.0, 0.0], radius = 5.0 }",
+            "wall = { a = [0.0, 0.0], b = [5.0, 0.0], thickness = 0.0 }",
+            "obstacles[0].wall.thickness = 0: must be > 0 (line 12)",
+        ),
+        (
+            "circle = { center = [50.0, 0.0], radius = 5.0 }",
+            "u_shape = { center = [0.0, 0.0], width = 30.0, depth = 50.0, thickness = 20.0, opening = \"west\" }",
+            "obstacles[0].u_shape.thickness = 20: must be < width / 2 = 15 (line 12)",
+        ),
         ("start = [100.0, 0.0]", "start = [100.0, 0.0]\nappear_at = 5.0\ndisappear_at = 2.0", "targets[0].disappear_at = 2: must be > appear_at = 5 (line 11)"),
         ("start = [100.0, 0.0]", "waypoints = [[1.0, 1.0]]", "targets[0].speed: required with `waypoints` (m/s, > 0) (line 8)"),
     ];
@@ -108,10 +128,7 @@ fn range_errors() {
 
 #[test]
 fn clockwise_polygon_is_rejected_with_hint() {
-    let e = err(&replace(
-        "circle = { center = [50.0, 0.0], radius = 5.0 }",
-        "polygon = { points = [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]] }",
-    ));
+    let e = err(&replace("circle = { center = [50.0, 0.0], radius = 5.0 }", "polygon = { points = [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]] }"));
     assert!(e.starts_with("obstacles[0].polygon.points: must be a strictly convex polygon"), "{e}");
     assert!(e.contains("clockwise"), "{e}");
 }
@@ -124,10 +141,7 @@ fn two_shapes_in_one_obstacle() {
 
 #[test]
 fn positions_and_spawn_exclusive() {
-    let e = err(&replace(
-        "positions = [[0.0, 0.0]]",
-        "positions = [[0.0, 0.0]]\nspawn = { count = 3, min = [0.0, 0.0], max = [10.0, 10.0] }",
-    ));
+    let e = err(&replace("positions = [[0.0, 0.0]]", "positions = [[0.0, 0.0]]\nspawn = { count = 3, min = [0.0, 0.0], max = [10.0, 10.0] }"));
     assert!(e.starts_with("robots: give exactly one of `positions` or `spawn`"), "{e}");
 }
 
@@ -141,10 +155,7 @@ fn overrides_set_values_and_reject_unknown_keys() {
     assert_eq!(parse(&t).unwrap().targets[0].start, Some([5.0, 6.0]));
     let t = apply_overrides(BASE, &[("options.no_such".into(), "1".into())]).unwrap();
     assert!(err(&t).starts_with("options.no_such: unknown field"));
-    assert!(matches!(
-        apply_overrides(BASE, &[("targets[4].start".into(), "[1, 1]".into())]),
-        Err(CoreError::Config { .. })
-    ));
+    assert!(matches!(apply_overrides(BASE, &[("targets[4].start".into(), "[1, 1]".into())]), Err(CoreError::Config { .. })));
 }
 
 /// Found by the fuzz test: a target velocity of 1e308 overflowed squared norms to inf and

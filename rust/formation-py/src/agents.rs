@@ -30,7 +30,15 @@ fn bad(agent: &Bound<'_, PyAny>, msg: String) -> PyErr {
 
 /// Writes the action of each agent in `agents` (robot `rows[k]`) into its row of `buf`
 /// (N × A, zero for the other robots). Checks everything before the caller steps.
-pub fn read_rows(actions: &Bound<'_, PyDict>, agents: &Bound<'_, PyList>, rows: &[usize], n: usize, a: usize, buf: &mut Vec<f32>, scratch: &mut Vec<f32>) -> PyResult<()> {
+pub fn read_rows(
+    actions: &Bound<'_, PyDict>,
+    agents: &Bound<'_, PyList>,
+    rows: &[usize],
+    n: usize,
+    a: usize,
+    buf: &mut Vec<f32>,
+    scratch: &mut Vec<f32>,
+) -> PyResult<()> {
     buf.clear();
     buf.resize(n * a, 0.0);
     for (name, &i) in agents.iter().zip(rows) {

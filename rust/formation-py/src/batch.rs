@@ -22,7 +22,11 @@ pub struct PyBatch {
     renderer: Option<Renderer>,
 }
 
-fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(name: &str, a: &'a mut numpy::PyReadwriteArray<'_, T, D>, len: usize) -> PyResult<&'a mut [T]> {
+fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    name: &str,
+    a: &'a mut numpy::PyReadwriteArray<'_, T, D>,
+    len: usize,
+) -> PyResult<&'a mut [T]> {
     let s = a.as_slice_mut().map_err(|_| to_py(CoreError::action(name, "must be a C-contiguous array")))?;
     if s.len() != len {
         return Err(to_py(CoreError::action(name, format!("expected {len} elements, got {}", s.len()))));
@@ -40,11 +44,21 @@ impl PyBatch {
     /// Seeds env i's episode stream with `streams[i]` (if given) and resets the envs in
     /// `mask` (all if None), writing first observations into `obs` (B, N, D).
     #[pyo3(signature = (obs, streams = None, mask = None))]
-    fn reset(&mut self, py: Python<'_>, mut obs: PyReadwriteArray3<'_, f32>, streams: Option<Vec<Option<u64>>>, mask: Option<PyReadonlyArray1<'_, bool>>) -> PyResult<()> {
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        mut obs: PyReadwriteArray3<'_, f32>,
+        streams: Option<Vec<Option<u64>>>,
+        mask: Option<PyReadonlyArray1<'_, bool>>,
+    ) -> PyResult<()> {
         guard(|| {
             let len = self.batch.len() * self.n_robots() * self.obs_dim();
             let o = slice_mut("obs", &mut obs, len)?;
-            let m = mask.as_ref().map(|m| m.as_slice().map(|s| s.to_vec())).transpose().map_err(|_| to_py(CoreError::action("reset_mask", "must be contiguous")))?;
+            let m = mask
+                .as_ref()
+                .map(|m| m.as_slice().map(|s| s.to_vec()))
+                .transpose()
+                .map_err(|_| to_py(CoreError::action("reset_mask", "must be contiguous")))?;
             let batch = &mut self.batch;
             py.detach(|| batch.reset(streams.as_deref(), m.as_deref(), o)).map_err(to_py)
         })

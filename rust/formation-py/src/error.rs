@@ -1,12 +1,17 @@
 //! The one mapping from core errors (and caught panics) to Python exceptions.
 
+use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::create_exception;
 
 use formation_core::CoreError;
 
-create_exception!(_core, ScenarioError, PyValueError, "A scenario file or field is invalid; the message names the field, its value, the allowed range and the line.");
+create_exception!(
+    _core,
+    ScenarioError,
+    PyValueError,
+    "A scenario file or field is invalid; the message names the field, its value, the allowed range and the line."
+);
 create_exception!(_core, ActionError, PyValueError, "An action or control array has the wrong shape, dtype or non-finite values.");
 create_exception!(_core, StateError, PyRuntimeError, "The call is not allowed in the current state (e.g. step before reset).");
 create_exception!(_core, InternalError, PyRuntimeError, "A bug inside formation_env: please report it. The object must be reset before further use.");

@@ -39,13 +39,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 #[pyfunction]
 fn default_gains<'py>(py: Python<'py>, controller: &str) -> PyResult<Bound<'py, pyo3::types::PyList>> {
     use formation_core::scenario::ControllerKind;
-    let kind = ControllerKind::ALL
-        .into_iter()
-        .find(|k| k.name() == controller)
-        .ok_or_else(|| {
-            let names: Vec<_> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-            pyo3::exceptions::PyValueError::new_err(format!("controller = {controller:?}: must be one of {}", names.join(", ")))
-        })?;
+    let kind = ControllerKind::ALL.into_iter().find(|k| k.name() == controller).ok_or_else(|| {
+        let names: Vec<_> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
+        pyo3::exceptions::PyValueError::new_err(format!("controller = {controller:?}: must be one of {}", names.join(", ")))
+    })?;
     simulator::gain_list(py, &formation_core::controller::default_gains(kind))
 }
 

@@ -23,9 +23,7 @@ impl PyScenario {
     fn from_toml(text: &str, source: Option<String>, overrides: Option<Vec<(String, String)>>) -> PyResult<Self> {
         guard(|| {
             let source = source.unwrap_or_else(|| "<string>".into());
-            let prefix = |e: PyErr| -> PyErr {
-                Python::attach(|py| ScenarioError::new_err(format!("{source}: {}", e.value(py))))
-            };
+            let prefix = |e: PyErr| -> PyErr { Python::attach(|py| ScenarioError::new_err(format!("{source}: {}", e.value(py)))) };
             let text = match overrides {
                 Some(o) if !o.is_empty() => scenario::apply_overrides(text, &o).map_err(to_py).map_err(prefix)?,
                 _ => text.to_string(),

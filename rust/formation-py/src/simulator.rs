@@ -6,8 +6,8 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLike1, PyArrayLike2, 
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
-use formation_core::math::{Vec2, flat};
 use formation_core::expect::Checker;
+use formation_core::math::{Vec2, flat};
 use formation_core::record::Trajectory;
 use formation_core::world::Shape;
 use formation_core::{Action, Sim};
@@ -314,12 +314,7 @@ impl PySimulator {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "Simulator(scenario={:?}, robots={}, t={:.2})",
-            self.sim.config.name,
-            self.sim.n_robots(),
-            self.sim.world.t
-        )
+        format!("Simulator(scenario={:?}, robots={}, t={:.2})", self.sim.config.name, self.sim.n_robots(), self.sim.world.t)
     }
 }
 

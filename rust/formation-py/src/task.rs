@@ -46,11 +46,7 @@ impl PyTask {
 
     fn action_dims(&self) -> Vec<usize> {
         let (r, c) = self.task.action_shape();
-        if self.task.cfg.action.mode == formation_core::task::ActionMode::Gains && !self.task.cfg.action.per_robot_gains {
-            vec![c]
-        } else {
-            vec![r, c]
-        }
+        if self.task.cfg.action.mode == formation_core::task::ActionMode::Gains && !self.task.cfg.action.per_robot_gains { vec![c] } else { vec![r, c] }
     }
 
     fn do_step(&mut self, action: &Bound<'_, PyAny>) -> PyResult<formation_core::task::StepResult> {
@@ -119,7 +115,13 @@ impl PyTask {
     /// One PettingZoo step: the action of each name in `agents` (robot `rows[k]`) from
     /// the dict `actions`, then (observations, rewards, terminations, truncations,
     /// infos) keyed by those names, and the agents left afterwards (None when all go on).
-    fn step_parallel<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyDict>, agents: &Bound<'py, PyList>, rows: Vec<usize>) -> PyResult<agents::Dicts<'py>> {
+    fn step_parallel<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyDict>,
+        agents: &Bound<'py, PyList>,
+        rows: Vec<usize>,
+    ) -> PyResult<agents::Dicts<'py>> {
         guard(|| {
             if agents.len() != rows.len() {
                 return Err(to_py(CoreError::action("rows", format!("expected one row per agent ({}), got {}", agents.len(), rows.len()))));

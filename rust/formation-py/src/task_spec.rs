@@ -67,9 +67,8 @@ impl PyTaskSpec {
                     Source::Fixed(Box::new(s.cfg))
                 }
                 (None, Some(name)) => {
-                    let family = Family::from_name(name).ok_or_else(|| {
-                        to_py(CoreError::bad_value("family", format!("{name:?}"), format!("must be one of {}", family_names())))
-                    })?;
+                    let family = Family::from_name(name)
+                        .ok_or_else(|| to_py(CoreError::bad_value("family", format!("{name:?}"), format!("must be one of {}", family_names()))))?;
                     let robots = robots.unwrap_or(family.default_robots());
                     if robots == 0 {
                         return Err(to_py(CoreError::bad_value("robots", 0, "must be >= 1")));

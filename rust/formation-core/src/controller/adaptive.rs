@@ -53,7 +53,9 @@ impl AdaptiveGains {
 
     /// Range checks the `[gains]` table cannot express (positive radii, r_α1 ≤ r_α0).
     pub fn check(&self) -> Result<()> {
-        for (name, v) in [("r_alpha1", self.r_alpha1), ("r_alpha0", self.r_alpha0), ("r_beta", self.r_beta), ("r_tau", self.r_tau), ("range_factor", self.range_factor)] {
+        for (name, v) in
+            [("r_alpha1", self.r_alpha1), ("r_alpha0", self.r_alpha0), ("r_beta", self.r_beta), ("r_tau", self.r_tau), ("range_factor", self.range_factor)]
+        {
             if !(v > 0.0) {
                 return Err(CoreError::bad_value(format!("gains.{name}"), v, "must be > 0"));
             }
@@ -156,7 +158,13 @@ impl Law for AdaptiveLaw {
         let a = self.sense(world, gains, diag);
         for i in 0..world.n_robots() {
             let linked = a.linked && !self.hood.of(i).is_empty();
-            diag.role[i] = if !world.alive[i] { Role::Broken } else if linked { Role::Active } else { Role::Free };
+            diag.role[i] = if !world.alive[i] {
+                Role::Broken
+            } else if linked {
+                Role::Active
+            } else {
+                Role::Free
+            };
             diag.group[i] = if world.alive[i] { 0 } else { -1 };
         }
         let r_des = a.r_alpha_k.max(first_alive(&world.alive, gains).r_alpha1);

@@ -4,7 +4,7 @@
 //! single-robot and the formation controllers.
 
 use crate::field::repel::repulsion_magnitude;
-use crate::field::rotate_around_obstacle::{RotationParams, direction_by_rule, obstacle_term, magnitude, tangent};
+use crate::field::rotate_around_obstacle::{RotationParams, direction_by_rule, magnitude, obstacle_term, tangent};
 use crate::math::Vec2;
 use crate::scenario::RotationRule;
 use crate::world::World;

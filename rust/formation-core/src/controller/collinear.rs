@@ -92,9 +92,7 @@ impl Law for CollinearLaw {
 
     fn control(&mut self, world: &World, gains: &[CollinearGains], diag: &mut Diagnostics, u: &mut [Vec2]) {
         let beta = self.heading;
-        self.nodes.control(world, gains, diag, u, |g, p, tv| {
-            collinear_leader_force(p, tv.pos, g.leader_attraction, g.heading_gain, g.approach_radius, beta)
-        });
+        self.nodes.control(world, gains, diag, u, |g, p, tv| collinear_leader_force(p, tv.pos, g.leader_attraction, g.heading_gain, g.approach_radius, beta));
     }
 
     fn update(&mut self, world: &World, gains: &[CollinearGains], diag: &mut Diagnostics) {

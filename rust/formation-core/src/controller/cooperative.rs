@@ -111,7 +111,17 @@ impl CooperativeLaw {
             let g = &gains[k];
             let (p, v) = (world.est_pos[k], world.est_vel[k]);
             let f_t = if world.first_present_target().is_some() { capped_linear_unit(p, tv.pos, target_gain(world, g, p), g.r_tau) } else { Vec2::zeros() };
-            let av = avoid_obstacles(world, p, v, f_t, tv, &g.avoid(&self.options), self.escape.escaping(k), &mut diag.rot_dir[k * m..(k + 1) * m], &mut diag.rot_mag[k * m..(k + 1) * m]);
+            let av = avoid_obstacles(
+                world,
+                p,
+                v,
+                f_t,
+                tv,
+                &g.avoid(&self.options),
+                self.escape.escaping(k),
+                &mut diag.rot_dir[k * m..(k + 1) * m],
+                &mut diag.rot_mag[k * m..(k + 1) * m],
+            );
             s += av.u;
             self.goal[k] = av.f_goal;
         }
@@ -186,7 +196,13 @@ impl Law for CooperativeLaw {
         self.hood.write(diag, |_, _| true);
         let tv = TargetView::first(world, self.options.horizon);
         for i in 0..world.n_robots() {
-            diag.role[i] = if !world.alive[i] { Role::Broken } else if self.hood.of(i).is_empty() { Role::Free } else { Role::Active };
+            diag.role[i] = if !world.alive[i] {
+                Role::Broken
+            } else if self.hood.of(i).is_empty() {
+                Role::Free
+            } else {
+                Role::Active
+            };
             diag.group[i] = if world.alive[i] { 0 } else { -1 };
             if let (Some(tv), true) = (tv, world.alive[i]) {
                 let p = world.est_pos[i];

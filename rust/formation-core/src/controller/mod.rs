@@ -5,19 +5,19 @@
 //! `update` (leader hand-over, node assignment, groups, errors). Calling `control`
 //! twice gives the same `u`, so environments can query it as a policy.
 
-pub mod diagnostics;
-pub mod gains;
-pub mod none;
 pub mod adaptive;
-pub mod cooperative;
-pub mod sensor_network;
-pub mod swarm;
 pub mod avoid_obstacles;
-pub mod escape;
-pub mod single;
-pub mod node_formation;
-pub mod shape;
 pub mod collinear;
+pub mod cooperative;
+pub mod diagnostics;
+pub mod escape;
+pub mod gains;
+pub mod node_formation;
+pub mod none;
+pub mod sensor_network;
+pub mod shape;
+pub mod single;
+pub mod swarm;
 pub mod target_view;
 
 use serde::{Deserialize, Serialize, de::DeserializeOwned};

@@ -284,7 +284,12 @@ impl NodeFormation {
                     self.escape.clear(i, world.t);
                 }
                 if self.walled[i] && self.escape.escaping(i) {
-                    let ahead = self.neighbours.of(i).iter().map(|&k| k as usize).any(|k| !self.escape.escaping(k) && (world.est_pos[k] - p).dot(&(diag.nodes[j] - p)) > 0.0);
+                    let ahead = self
+                        .neighbours
+                        .of(i)
+                        .iter()
+                        .map(|&k| k as usize)
+                        .any(|k| !self.escape.escaping(k) && (world.est_pos[k] - p).dot(&(diag.nodes[j] - p)) > 0.0);
                     let e = if blocker.is_some() && ahead { f64::INFINITY } else { e };
                     self.escape.observe_toward(i, world.t, e, world.est_vel[i].norm(), near, &self.options.trap, c);
                 } else {
@@ -380,9 +385,7 @@ impl NodeFormation {
     /// Table 2.1 for follower i heading to node j: B = q_j, C = q_j + v_j Δt (the
     /// follower's own target is its node); the latched direction while it escapes.
     fn turn(&self, i: usize, p: Vec2, q: Vec2, v_q: Vec2) -> f64 {
-        self.escape
-            .direction(i)
-            .unwrap_or_else(|| direction_by_rule(self.options.rule, p, q, q + v_q * self.options.horizon))
+        self.escape.direction(i).unwrap_or_else(|| direction_by_rule(self.options.rule, p, q, q + v_q * self.options.horizon))
     }
 
     /// `u` for every robot; `leader_force(g, p_l, v_l, target, heading)` is the leader's

@@ -132,7 +132,8 @@ impl Law for SensorNetworkLaw {
             for o in world.obstacles_near(p[i], g.r_beta) {
                 let (obs, c) = (&world.spec.obstacles[o], world.contact(o, p[i]));
                 if c.clearance <= g.r_beta {
-                    ui += repel(c.clearance, c.normal, g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear) - (v[i] - obs.velocity) * g.obstacle_damping;
+                    ui +=
+                        repel(c.clearance, c.normal, g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear) - (v[i] - obs.velocity) * g.obstacle_damping;
                 }
             }
             if gi >= 0 && self.groups.present[gi as usize] && world.targets[gi as usize].present {

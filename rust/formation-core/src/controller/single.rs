@@ -83,12 +83,7 @@ impl RotationOptions {
             rule: o.rotation_rule,
             literal: o.literal_algorithm,
             horizon: o.prediction_horizon,
-            trap: TrapParams {
-                speed: o.trap_speed,
-                progress: o.trap_progress,
-                window: o.trap_window,
-                goal_tolerance: o.reach_tolerance,
-            },
+            trap: TrapParams { speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance },
             escape_reach: o.escape_reach,
         }
     }
@@ -112,11 +107,7 @@ impl Law for SingleLaw {
     type Gains = SingleGains;
 
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
-        Ok(Self {
-            options: RotationOptions::from_config(cfg),
-            reach_tolerance: cfg.options.reach_tolerance,
-            escape: EscapeTracker::new(world.n_robots()),
-        })
+        Ok(Self { options: RotationOptions::from_config(cfg), reach_tolerance: cfg.options.reach_tolerance, escape: EscapeTracker::new(world.n_robots()) })
     }
 
     fn reset(&mut self, world: &World, gains: &[SingleGains], diag: &mut Diagnostics) {

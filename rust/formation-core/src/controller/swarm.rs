@@ -103,12 +103,7 @@ pub fn spacing_error(pos: &[Vec2], alive: &[bool], hood: &Neighbourhood, r_des: 
         if !alive[i] {
             continue;
         }
-        let nearest = hood
-            .of(i)
-            .iter()
-            .filter(|&&j| keep(i, j as usize))
-            .map(|&j| (pos[i] - pos[j as usize]).norm())
-            .fold(f64::INFINITY, f64::min);
+        let nearest = hood.of(i).iter().filter(|&&j| keep(i, j as usize)).map(|&j| (pos[i] - pos[j as usize]).norm()).fold(f64::INFINITY, f64::min);
         sum += if nearest.is_finite() { (nearest - r_des).abs() } else { r_des };
         n += 1;
     }

@@ -80,8 +80,7 @@ mod tests {
     use super::*;
     use crate::math::vec2;
 
-    const P: AdaptiveParams =
-        AdaptiveParams { r_alpha1: 10.0, r_alpha0: 20.0, k1: 80.0, k2: 6.0, k_c: 0.1, range_factor: 1.5, k_target: 3.6 };
+    const P: AdaptiveParams = AdaptiveParams { r_alpha1: 10.0, r_alpha0: 20.0, k1: 80.0, k2: 6.0, k_c: 0.1, range_factor: 1.5, k_target: 3.6 };
 
     #[test]
     fn no_obstacle_keeps_r_alpha0_and_more_repulsion_shrinks() {

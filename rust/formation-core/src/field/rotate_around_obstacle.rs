@@ -122,16 +122,7 @@ pub struct ObstacleTerm {
 /// attraction; `c` the direction from [`direction`]; `rotation` None turns the
 /// rotational field off (plain potential fields, Fig. 2.12). Zero beyond `r_beta`.
 #[allow(clippy::too_many_arguments)]
-pub fn obstacle_term(
-    contact: &Contact,
-    f_t: Vec2,
-    c: f64,
-    r_beta: f64,
-    k1: f64,
-    k2: f64,
-    rotation: Option<&RotationParams>,
-    trapped: bool,
-) -> ObstacleTerm {
+pub fn obstacle_term(contact: &Contact, f_t: Vec2, c: f64, r_beta: f64, k1: f64, k2: f64, rotation: Option<&RotationParams>, trapped: bool) -> ObstacleTerm {
     let rho = contact.clearance;
     if rho > r_beta {
         return ObstacleTerm::default();

@@ -47,7 +47,15 @@ pub fn nearest_follower_node(index: &NodeIndex, nodes: &[Vec2], p: Vec2) -> Opti
 /// (a robot is active at most at its nearest node). Node 0 is the leader's position.
 /// `nearest[i]` gets robot i's `nearest_follower_node` (None for a broken robot), which
 /// `goal` reuses: one query per robot for both.
-pub fn active_nodes(index: &NodeIndex, nodes: &[Vec2], pos: &[Vec2], alive: &[bool], r_a: f64, active: &mut Vec<bool>, nearest: &mut Vec<Option<(usize, f64)>>) {
+pub fn active_nodes(
+    index: &NodeIndex,
+    nodes: &[Vec2],
+    pos: &[Vec2],
+    alive: &[bool],
+    r_a: f64,
+    active: &mut Vec<bool>,
+    nearest: &mut Vec<Option<(usize, f64)>>,
+) {
     active.clear();
     active.resize(nodes.len(), false);
     nearest.clear();

@@ -135,20 +135,20 @@ mod tests {
     /// Fig. 5.1 rebuilt with r_α0 = 20, λ = 0.42 (r_α = 28.4): index k is sensor S(k+1).
     fn figure_5_1() -> Vec<Vec2> {
         [
-            (-18.0, -8.0), // S1, level 1
-            (-28.0, 12.0), // S2, level 2: neighbours S1, S7 in level 1
-            (-18.0, 34.0), // S3, level 2: S7 in level 1, S2 and S4 in level 2
-            (6.0, 36.0),   // S4, level 2: S5, S7 in level 1
-            (16.0, 12.0),  // S5, level 1
-            (0.0, 0.0),    // S6, the virtual leader
-            (-8.0, 18.0),  // S7, level 1
-            (70.0, 50.0),  // S8, level 4 } a sub-formation detached
-            (80.0, 30.0),  // S9, level 4 } from the group
-            (95.0, 50.0),  // S10, level 5 }
+            (-18.0, -8.0),  // S1, level 1
+            (-28.0, 12.0),  // S2, level 2: neighbours S1, S7 in level 1
+            (-18.0, 34.0),  // S3, level 2: S7 in level 1, S2 and S4 in level 2
+            (6.0, 36.0),    // S4, level 2: S5, S7 in level 1
+            (16.0, 12.0),   // S5, level 1
+            (0.0, 0.0),     // S6, the virtual leader
+            (-8.0, 18.0),   // S7, level 1
+            (70.0, 50.0),   // S8, level 4 } a sub-formation detached
+            (80.0, 30.0),   // S9, level 4 } from the group
+            (95.0, 50.0),   // S10, level 5 }
             (-60.0, -40.0), // S11, alone
-            (40.0, -50.0), // S12, alone
-            (-70.0, 40.0), // S13, alone
-            (-6.0, 56.0),  // S14, level 3: S3, S4 in level 2
+            (40.0, -50.0),  // S12, alone
+            (-70.0, 40.0),  // S13, alone
+            (-6.0, 56.0),   // S14, level 3: S3, S4 in level 2
         ]
         .iter()
         .map(|&(x, y)| vec2(x, y))

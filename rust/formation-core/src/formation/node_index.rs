@@ -184,9 +184,7 @@ fn build(nodes: &[Vec2], order: &mut [u32], axis: &mut [u8], bounds: &mut [[Vec2
         return;
     }
     let ax = usize::from(b.y - a.y > b.x - a.x);
-    order[lo..hi].select_nth_unstable_by(mid - lo, |&i, &k| {
-        nodes[i as usize][ax].total_cmp(&nodes[k as usize][ax]).then(i.cmp(&k))
-    });
+    order[lo..hi].select_nth_unstable_by(mid - lo, |&i, &k| nodes[i as usize][ax].total_cmp(&nodes[k as usize][ax]).then(i.cmp(&k)));
     axis[mid] = ax as u8;
     build(nodes, order, axis, bounds, lo, mid);
     build(nodes, order, axis, bounds, mid + 1, hi);

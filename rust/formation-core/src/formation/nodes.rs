@@ -65,9 +65,21 @@ fn arm_of(shape: NodeShape, n: usize, j: usize) -> (f64, f64) {
     let h = arm_len(n);
     match shape {
         NodeShape::LineEnd { .. } => (1.0, j as f64),
-        NodeShape::LineCentered { .. } => if j <= h { (1.0, j as f64) } else { (1.0, -((j - h) as f64)) },
+        NodeShape::LineCentered { .. } => {
+            if j <= h {
+                (1.0, j as f64)
+            } else {
+                (1.0, -((j - h) as f64))
+            }
+        }
         // Right arm first: −e turned by +δ (counter-clockwise) lies to the right of e.
-        NodeShape::V { .. } => if j <= h { (1.0, j as f64) } else { (-1.0, (j - h) as f64) },
+        NodeShape::V { .. } => {
+            if j <= h {
+                (1.0, j as f64)
+            } else {
+                (-1.0, (j - h) as f64)
+            }
+        }
         NodeShape::Circle { .. } => (0.0, 0.0),
     }
 }
@@ -178,7 +190,13 @@ pub fn predecessor(shape: NodeShape, n: usize, j: usize) -> Option<usize> {
     let h = arm_len(n);
     Some(match shape {
         NodeShape::LineEnd { .. } | NodeShape::Circle { .. } => j - 1,
-        NodeShape::LineCentered { .. } | NodeShape::V { .. } => if j == h + 1 { 0 } else { j - 1 },
+        NodeShape::LineCentered { .. } | NodeShape::V { .. } => {
+            if j == h + 1 {
+                0
+            } else {
+                j - 1
+            }
+        }
     })
 }
 

@@ -11,11 +11,7 @@ pub fn u_shape(u: &UShapeConfig) -> Vec<Shape> {
     let (hd, hw, th) = (u.depth / 2.0, u.width / 2.0, u.thickness);
     // Local frame: x' along the opening direction (the U opens towards +x'), y' across.
     // Base at x' ∈ [-hd, -hd + th]; arms at y' edges for x' ∈ [-hd + th, hd].
-    let local = [
-        (vec2(-hd, -hw), vec2(-hd + th, hw)),
-        (vec2(-hd + th, hw - th), vec2(hd, hw)),
-        (vec2(-hd + th, -hw), vec2(hd, -hw + th)),
-    ];
+    let local = [(vec2(-hd, -hw), vec2(-hd + th, hw)), (vec2(-hd + th, hw - th), vec2(hd, hw)), (vec2(-hd + th, -hw), vec2(hd, -hw + th))];
     let map = |p: Vec2| -> Vec2 {
         match u.opening {
             Opening::East => c + p,

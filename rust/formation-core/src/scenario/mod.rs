@@ -49,13 +49,9 @@ pub fn with_line(e: CoreError, loc: &Locator) -> CoreError {
 /// Applies `key = value` overrides (dotted keys, `targets[0].start` style indices,
 /// values in TOML syntax; bare words are strings) and returns the new text.
 pub fn apply_overrides(text: &str, overrides: &[(String, String)]) -> Result<String> {
-    let mut doc: toml_edit::DocumentMut = text
-        .parse()
-        .map_err(|e: toml_edit::TomlError| CoreError::Parse(e.to_string()))?;
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| CoreError::Parse(e.to_string()))?;
     for (key, raw) in overrides {
-        let value: toml_edit::Value = raw
-            .parse()
-            .unwrap_or_else(|_| toml_edit::Value::from(raw.as_str()));
+        let value: toml_edit::Value = raw.parse().unwrap_or_else(|_| toml_edit::Value::from(raw.as_str()));
         set_path(doc.as_item_mut(), key, value)?;
     }
     Ok(doc.to_string())
@@ -130,12 +126,7 @@ fn set_item(item: &mut toml_edit::Item, segs: &[PathSeg], value: &mut Option<tom
 pub fn world_spec(c: &ScenarioConfig) -> WorldSpec {
     let start = match (&c.robots.positions, &c.robots.spawn) {
         (Some(p), _) => Start::Explicit(p.iter().map(|q| vec2(q[0], q[1])).collect()),
-        (None, Some(s)) => Start::Random {
-            count: s.count,
-            min: vec2(s.min[0], s.min[1]),
-            max: vec2(s.max[0], s.max[1]),
-            min_separation: s.min_separation,
-        },
+        (None, Some(s)) => Start::Random { count: s.count, min: vec2(s.min[0], s.min[1]), max: vec2(s.max[0], s.max[1]), min_separation: s.min_separation },
         (None, None) => Start::Explicit(Vec::new()),
     };
     WorldSpec {

@@ -38,8 +38,7 @@ pub enum Split {
 }
 
 impl Family {
-    pub const ALL: [Family; 6] =
-        [Family::Shape, Family::Collinear, Family::UTrap, Family::Cooperative, Family::Adaptive, Family::SensorNetwork];
+    pub const ALL: [Family; 6] = [Family::Shape, Family::Collinear, Family::UTrap, Family::Cooperative, Family::Adaptive, Family::SensorNetwork];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -209,10 +208,7 @@ fn u_facing(centre: Vec2, a: Vec2, width: f64, depth: f64, thickness: f64) -> Ob
     } else {
         Opening::North
     };
-    ObstacleConfig {
-        u_shape: Some(UShapeConfig { center: p2(centre), width, depth, thickness, opening }),
-        ..Default::default()
-    }
+    ObstacleConfig { u_shape: Some(UShapeConfig { center: p2(centre), width, depth, thickness, opening }), ..Default::default() }
 }
 
 /// Two obstacles either side of the path leaving a gap of `gap` metres at fraction `s`.

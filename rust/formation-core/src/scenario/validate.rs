@@ -3,8 +3,8 @@
 
 use super::config::*;
 use crate::error::{CoreError, Result};
-use crate::world::obstacle::{is_convex_ccw, signed_area};
 use crate::math::vec2;
+use crate::world::obstacle::{is_convex_ccw, signed_area};
 
 fn fmt_p(p: &P2) -> String {
     format!("[{}, {}]", p[0], p[1])
@@ -47,10 +47,7 @@ pub fn validate(c: &ScenarioConfig) -> Result<()> {
     positive("duration", c.duration)?;
     let n = robots(&c.robots)?;
     if c.targets.is_empty() && c.controller != ControllerKind::None {
-        return Err(CoreError::config(
-            "targets",
-            format!("controller \"{}\" needs at least one [[targets]] table", c.controller.name()),
-        ));
+        return Err(CoreError::config("targets", format!("controller \"{}\" needs at least one [[targets]] table", c.controller.name())));
     }
     for (i, t) in c.targets.iter().enumerate() {
         target(&format!("targets[{i}]"), t)?;
@@ -90,7 +87,12 @@ fn expect(path: &str, e: &ExpectConfig, n: usize, targets: usize) -> Result<()> 
     match (needs_robot, e.robot) {
         (true, None) => return Err(CoreError::config(format!("{path}.robot"), format!("required for quantity {:?} (a robot index in 0..{n})", e.quantity))),
         (true, Some(r)) if r >= n => return Err(CoreError::bad_value(format!("{path}.robot"), r, format!("must be a robot index in 0..{n}"))),
-        (false, Some(_)) => return Err(CoreError::config(format!("{path}.robot"), "only allowed with robot_target_distance, robot_speed, member, neighbour_distance or target_relative_speed")),
+        (false, Some(_)) => {
+            return Err(CoreError::config(
+                format!("{path}.robot"),
+                "only allowed with robot_target_distance, robot_speed, member, neighbour_distance or target_relative_speed",
+            ));
+        }
         _ => {}
     }
     if let Some(set) = &e.robots {
@@ -242,14 +244,7 @@ fn target(path: &str, t: &TargetConfig) -> Result<()> {
 }
 
 fn obstacle(path: &str, o: &ObstacleConfig) -> Result<()> {
-    let given = [
-        o.circle.is_some(),
-        o.rectangle.is_some(),
-        o.segment.is_some(),
-        o.polygon.is_some(),
-        o.u_shape.is_some(),
-        o.wall.is_some(),
-    ];
+    let given = [o.circle.is_some(), o.rectangle.is_some(), o.segment.is_some(), o.polygon.is_some(), o.u_shape.is_some(), o.wall.is_some()];
     if given.iter().filter(|g| **g).count() != 1 {
         return Err(CoreError::config(path, "give exactly one of circle, rectangle, segment, polygon, u_shape, wall"));
     }
@@ -284,7 +279,10 @@ fn obstacle(path: &str, o: &ObstacleConfig) -> Result<()> {
         }
         if !is_convex_ccw(&pts) {
             let hint = if signed_area(&pts) < 0.0 { " (the vertices are clockwise: reverse them)" } else { "" };
-            return Err(CoreError::config(format!("{path}.polygon.points"), format!("must be a strictly convex polygon with counter-clockwise vertices{hint}")));
+            return Err(CoreError::config(
+                format!("{path}.polygon.points"),
+                format!("must be a strictly convex polygon with counter-clockwise vertices{hint}"),
+            ));
         }
     }
     if let Some(u) = &o.u_shape {

@@ -211,9 +211,7 @@ mod tests {
     fn grid_equals_brute_force_on_random_swarms() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for &n in &[10usize, 60, 500, 3000] {
-            let pos: Vec<Vec2> = (0..n)
-                .map(|_| Vec2::new(rng.random_range(0.0..400.0), rng.random_range(-50.0..900.0)))
-                .collect();
+            let pos: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.random_range(0.0..400.0), rng.random_range(-50.0..900.0))).collect();
             let alive: Vec<bool> = (0..n).map(|_| rng.random_range(0.0..1.0) > 0.1).collect();
             let mut g = Grid::default();
             g.rebuild(&pos, &alive, 20.0);

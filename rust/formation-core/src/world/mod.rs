@@ -155,12 +155,7 @@ impl World {
         for k in 0..self.targets.len() {
             let s = self.targets[k];
             let (p, v) = (std::slice::from_ref(&s.pos), std::slice::from_ref(&s.vel));
-            self.target_sensor.sense(
-                p,
-                v,
-                std::slice::from_mut(&mut self.est_target_pos[k]),
-                std::slice::from_mut(&mut self.est_target_vel[k]),
-            );
+            self.target_sensor.sense(p, v, std::slice::from_mut(&mut self.est_target_pos[k]), std::slice::from_mut(&mut self.est_target_vel[k]));
         }
     }
 

@@ -3,18 +3,29 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::{Vec2, closest_on_segment, cross, unit_from, vec2, EPS};
+use crate::math::{EPS, Vec2, closest_on_segment, cross, unit_from, vec2};
 
 /// One primitive shape; a U-shape or a wall is several of these.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
-    Circle { center: Vec2, radius: f64 },
+    Circle {
+        center: Vec2,
+        radius: f64,
+    },
     /// Axis-aligned box.
-    Rectangle { min: Vec2, max: Vec2 },
+    Rectangle {
+        min: Vec2,
+        max: Vec2,
+    },
     /// A segment has no interior: its clearance is the plain distance.
-    Segment { a: Vec2, b: Vec2 },
+    Segment {
+        a: Vec2,
+        b: Vec2,
+    },
     /// Convex polygon, vertices counter-clockwise.
-    Polygon { points: Vec<Vec2> },
+    Polygon {
+        points: Vec<Vec2>,
+    },
 }
 
 /// What a robot sees of one obstacle.
@@ -90,9 +101,7 @@ impl Shape {
 
     pub fn bounds(&self) -> (Vec2, Vec2) {
         match self {
-            Shape::Circle { center, radius } => {
-                (center - vec2(*radius, *radius), center + vec2(*radius, *radius))
-            }
+            Shape::Circle { center, radius } => (center - vec2(*radius, *radius), center + vec2(*radius, *radius)),
             Shape::Rectangle { min, max } => (*min, *max),
             Shape::Segment { a, b } => (a.inf(b), a.sup(b)),
             Shape::Polygon { points } => {
@@ -195,10 +204,7 @@ mod tests {
 
     #[test]
     fn moving_obstacle_translates() {
-        let o = Obstacle {
-            shape: Shape::Circle { center: vec2(0.0, 0.0), radius: 1.0 },
-            velocity: vec2(1.0, 0.0),
-        };
+        let o = Obstacle { shape: Shape::Circle { center: vec2(0.0, 0.0), radius: 1.0 }, velocity: vec2(1.0, 0.0) };
         let c = o.contact(vec2(10.0, 0.0), 4.0);
         assert!((c.point - vec2(5.0, 0.0)).norm() < 1e-12);
     }

@@ -33,10 +33,7 @@ impl Start {
                 for i in 0..*count {
                     let mut placed = false;
                     for _ in 0..MAX_TRIES_PER_ROBOT {
-                        let p = Vec2::new(
-                            rng.random_range(min.x..=max.x),
-                            rng.random_range(min.y..=max.y),
-                        );
+                        let p = Vec2::new(rng.random_range(min.x..=max.x), rng.random_range(min.y..=max.y));
                         let clear_of_robots = out[..i].iter().all(|q| (p - q).norm() >= *min_separation);
                         let clear_of_obstacles = obstacles.iter().all(|o| o.clearance(p, 0.0) >= *min_separation * 0.5);
                         if clear_of_robots && clear_of_obstacles {

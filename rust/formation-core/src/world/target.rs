@@ -52,11 +52,7 @@ impl Motion {
 
 impl Target {
     pub fn fixed(p: Vec2) -> Self {
-        Self {
-            motion: Motion::Linear { start: p, velocity: Vec2::zeros(), sine: None },
-            appear_at: 0.0,
-            disappear_at: None,
-        }
+        Self { motion: Motion::Linear { start: p, velocity: Vec2::zeros(), sine: None }, appear_at: 0.0, disappear_at: None }
     }
 
     pub fn is_present(&self, t: f64) -> bool {
@@ -141,11 +137,7 @@ mod tests {
 
     #[test]
     fn waypoints_walk_at_speed_and_stop() {
-        let tg = Target {
-            motion: Motion::waypoints(vec![vec2(0.0, 0.0), vec2(10.0, 0.0), vec2(10.0, 10.0)], 2.0),
-            appear_at: 0.0,
-            disappear_at: None,
-        };
+        let tg = Target { motion: Motion::waypoints(vec![vec2(0.0, 0.0), vec2(10.0, 0.0), vec2(10.0, 10.0)], 2.0), appear_at: 0.0, disappear_at: None };
         assert!((tg.position(2.5) - vec2(5.0, 0.0)).norm() < 1e-12);
         assert!((tg.position(7.5) - vec2(10.0, 5.0)).norm() < 1e-12);
         assert!((tg.state(7.5).vel - vec2(0.0, 2.0)).norm() < 1e-12);
