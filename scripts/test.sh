@@ -12,6 +12,12 @@ if cargo fmt --version >/dev/null 2>&1; then
 else
     echo "== cargo fmt: rustfmt not installed, formatting not checked =="
 fi
+if cargo clippy --version >/dev/null 2>&1; then
+    echo "== cargo clippy -D warnings =="
+    cargo clippy --workspace --all-targets -q -- -D warnings
+else
+    echo "== cargo clippy: not installed, lints not checked =="
+fi
 echo "== cargo test --workspace =="
 cargo test --workspace -q
 echo "== pytest =="

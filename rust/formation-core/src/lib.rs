@@ -2,6 +2,11 @@
 //! with the artificial-vector-field (AVF) formation controller of A. D. Dang (2017).
 //! Pure Rust; the Python bindings live in `formation-py`.
 
+// `!(a > b)` is deliberate: it holds for NaN, where `a <= b` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// The laws index several per-robot arrays by the robot, as the equations do.
+#![allow(clippy::needless_range_loop)]
+
 pub mod batch;
 pub mod controller;
 pub mod error;

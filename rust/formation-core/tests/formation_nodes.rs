@@ -66,8 +66,9 @@ fn lines_row_and_centred() {
     // (3.7) row with the leader at one end, abreast (δ_d = π/2): heading +y, the row
     // runs to the leader's right (+x).
     let q = nodes(NodeShape::LineEnd { delta: FRAC_PI_2 }, n, p_l, p_t);
-    for j in 0..n {
-        assert!((q[j] - (p_l + vec2(j as f64 * D, 0.0))).norm() < 1e-9, "j={j}: {:?}", q[j]);
+    assert_eq!(q.len(), n);
+    for (j, qj) in q.iter().enumerate() {
+        assert!((qj - (p_l + vec2(j as f64 * D, 0.0))).norm() < 1e-9, "j={j}: {qj:?}");
         assert_eq!(chain(NodeShape::LineEnd { delta: FRAC_PI_2 }, n, j), j);
     }
     // (3.9) centred: ⌊N/2⌋ nodes on one side, the rest on the other, all on the line.

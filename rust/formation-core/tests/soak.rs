@@ -37,7 +37,7 @@ fn soak_randomized_families_under_avf() {
             sim.step(Action::Avf).expect("step");
             let u_ok = sim.avf().iter().all(|u| u.x.is_finite() && u.y.is_finite());
             assert!(u_ok && finite(&sim), "{family:?} episode {episode}: non-finite state at step {k}");
-            if k == len / 2 && episode % 7 == 0 {
+            if k == len / 2 && episode.is_multiple_of(7) {
                 // Resume from a snapshot mid-episode: both copies must stay bit-identical.
                 let mut twin = Sim::restore(&sim.snapshot()).expect("restore");
                 for _ in 0..200 {

@@ -113,9 +113,8 @@ impl Family {
 }
 
 fn base(f: Family, seed: u64, robots: usize) -> ScenarioConfig {
-    let mut options = OptionsConfig::default();
     // Reaching ends the episode; following a target that keeps moving does not.
-    options.stop_on_success = !matches!(f, Family::Adaptive | Family::SensorNetwork);
+    let options = OptionsConfig { stop_on_success: !matches!(f, Family::Adaptive | Family::SensorNetwork), ..OptionsConfig::default() };
     ScenarioConfig {
         name: format!("{}_random", f.name()),
         description: format!("randomized {} family episode", f.name()),

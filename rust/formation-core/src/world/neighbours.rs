@@ -84,8 +84,8 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
         let n = 400;
         let mut pos: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.random_range(0.0..300.0), rng.random_range(0.0..300.0))).collect();
-        let mut alive: Vec<bool> = (0..n).map(|i| i % 13 != 0).collect();
-        let radius = |i: usize| if i % 2 == 0 { 20.0 } else { 35.0 };
+        let mut alive: Vec<bool> = (0..n).map(|i: usize| !i.is_multiple_of(13)).collect();
+        let radius = |i: usize| if i.is_multiple_of(2) { 20.0 } else { 35.0 };
         let mut nb = Neighbours::default();
         let mut brute = Grid::default();
         let mut want = Vec::new();
