@@ -162,20 +162,54 @@ mod tests {
     use crate::scenario::random::{Family, Split};
     use crate::task::{ActionConfig, Source};
 
-    /// Bad actions in several envs: the error names the first, and no task moved.
-    #[test]
-    fn bad_actions_name_the_first_bad_env_and_change_nothing() {
-        let cfg = TaskConfig {
-            source: Source::Family { family: Family::Shape, robots: 4, split: Split::Train },
+    fn shape_family(robots: usize, max_steps: Option<u64>) -> TaskConfig {
+        TaskConfig {
+            source: Source::Family { family: Family::Shape, robots, split: Split::Train },
             action: ActionConfig::default(),
             obs: ObsConfig::default(),
             reward: RewardConfig::default(),
-            max_steps: None,
+            max_steps,
             terminate_on_success: None,
             trail_len: 0,
-        };
+        }
+    }
+
+    /// Output buffers of a batch of `b` tasks (observations live apart, for resets).
+    struct Bufs {
+        final_obs: Vec<f32>,
+        reward: Vec<f64>,
+        agent_reward: Vec<f32>,
+        alive: Vec<bool>,
+        terms: Vec<f64>,
+        flags: [Vec<bool>; 4],
+    }
+
+    impl Bufs {
+        fn new(b: usize, n: usize, d: usize) -> Self {
+            let flags = [vec![false; b], vec![false; b], vec![false; b], vec![false; b]];
+            Self {
+                final_obs: vec![0.0; b * n * d],
+                reward: vec![0.0; b],
+                agent_reward: vec![0.0; b * n],
+                alive: vec![false; b * n],
+                terms: vec![0.0; b * 5],
+                flags,
+            }
+        }
+
+        fn out<'a>(&'a mut self, obs: &'a mut [f32]) -> BatchOut<'a> {
+            let [terminated, truncated, success, reset] = &mut self.flags;
+            let (final_obs, reward, agent_reward, alive, terms) =
+                (&mut self.final_obs, &mut self.reward, &mut self.agent_reward, &mut self.alive, &mut self.terms);
+            BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset }
+        }
+    }
+
+    /// Bad actions in several envs: the error names the first, and no task moved.
+    #[test]
+    fn bad_actions_name_the_first_bad_env_and_change_nothing() {
         let b = 40;
-        let mut batch = Batch::new(cfg, b).unwrap();
+        let mut batch = Batch::new(shape_family(4, None), b).unwrap();
         let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
         let mut obs = vec![0.0; b * n * d];
         batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut obs).unwrap();
@@ -183,21 +217,8 @@ mod tests {
         let mut act = vec![0.1f32; a * b];
         act[37 * a + 3] = f32::INFINITY;
         act[9 * a + 1] = f32::NAN;
-        let (mut fo, mut rw, mut ar, mut al, mut te) = (vec![0.0; b * n * d], vec![0.0; b], vec![0.0; b * n], vec![false; b * n], vec![0.0; b * 5]);
-        let (mut tm, mut tr, mut sc, mut rs) = (vec![false; b], vec![false; b], vec![false; b], vec![false; b]);
-        let out = BatchOut {
-            obs: &mut obs,
-            final_obs: &mut fo,
-            reward: &mut rw,
-            agent_reward: &mut ar,
-            alive: &mut al,
-            terms: &mut te,
-            terminated: &mut tm,
-            truncated: &mut tr,
-            success: &mut sc,
-            reset: &mut rs,
-        };
-        let err = batch.step(&act, true, out).unwrap_err().to_string();
+        let mut bufs = Bufs::new(b, n, d);
+        let err = batch.step(&act, true, bufs.out(&mut obs)).unwrap_err().to_string();
         assert!(err.contains("action[9]") && err.contains("NaN"), "{err}");
         assert!(batch.tasks.iter().zip(&before).all(|(t, p)| &t.sim.world.pos == p));
     }
@@ -206,15 +227,7 @@ mod tests {
     /// across autoresets of a randomized family.
     #[test]
     fn batch_equals_single_tasks_with_metrics() {
-        let cfg = TaskConfig {
-            source: Source::Family { family: Family::Shape, robots: 5, split: Split::Train },
-            action: ActionConfig::default(),
-            obs: ObsConfig::default(),
-            reward: RewardConfig::default(),
-            max_steps: Some(40),
-            terminate_on_success: None,
-            trail_len: 0,
-        };
+        let cfg = shape_family(5, Some(40));
         let b = 3;
         let mut batch = Batch::new(cfg.clone(), b).unwrap();
         let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
@@ -225,25 +238,13 @@ mod tests {
             t.seed(7 + i as u64);
             t.reset().unwrap();
         }
-        let (mut fo, mut rw, mut ar, mut al, mut te) = (vec![0.0; b * n * d], vec![0.0; b], vec![0.0; b * n], vec![false; b * n], vec![0.0; b * 5]);
-        let (mut tm, mut tr, mut sc, mut rs) = (vec![false; b], vec![false; b], vec![false; b], vec![false; b]);
+        let mut bufs = Bufs::new(b, n, d);
         let mut one = vec![0.0f32; n * d];
         let mut resets = 0;
         for step in 0..100 {
             let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
-            let out = BatchOut {
-                obs: &mut obs,
-                final_obs: &mut fo,
-                reward: &mut rw,
-                agent_reward: &mut ar,
-                alive: &mut al,
-                terms: &mut te,
-                terminated: &mut tm,
-                truncated: &mut tr,
-                success: &mut sc,
-                reset: &mut rs,
-            };
-            batch.step(&act, true, out).unwrap();
+            batch.step(&act, true, bufs.out(&mut obs)).unwrap();
+            let (rw, rs) = (&bufs.reward, &bufs.flags[3]);
             resets += rs.iter().filter(|r| **r).count();
             for (i, t) in singles.iter_mut().enumerate() {
                 let r = t.step(&act[i * a..(i + 1) * a]).unwrap();
