@@ -220,3 +220,34 @@ fn split_presets_assign_each_sensor_as_algorithm_5_1() {
         }
     }
 }
+
+/// (5.3) reads "its *member* nearest the target": a group's virtual leader is a sensor
+/// that was a linked member of that group at the previous step (a free one only while
+/// the group has no member). When target 2 of ch5_split_four disappears at 95 s its four
+/// sensors return as free sensors of group 1 (Remark 5.2); one of them passing nearer
+/// target 1 than the group used to take the lead, and every linked sensor of the group
+/// fell free until the four were back (26-27 free for ~100 s with seeds 1 and 2).
+#[test]
+fn virtual_leaders_are_members_and_returning_sensors_do_not_dissolve_the_group() {
+    use formation_core::controller::Role;
+    let path = format!("{}/../../formation_env/scenarios/ch5_split_four.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    for seed in 0..6 {
+        let mut sim = Sim::from_toml(&text, Some(seed)).unwrap();
+        let mut most_free = 0;
+        while sim.world.t < 150.0 {
+            let (role, group) = (sim.diag.role.clone(), sim.diag.group.clone());
+            sim.step(Action::Avf).unwrap();
+            for (k, &l) in sim.diag.group_leader.iter().enumerate() {
+                let was_member = |i: usize| group[i] == k as i32 && matches!(role[i], Role::Active | Role::Leader);
+                if l >= 0 && (0..role.len()).any(was_member) {
+                    assert!(was_member(l as usize), "seed {seed}, t = {:.1}: group {k}'s leader {l} was not its member", sim.world.t);
+                }
+            }
+            if sim.world.t > 95.05 {
+                most_free = most_free.max(sim.diag.role.iter().filter(|r| **r == Role::Free).count());
+            }
+        }
+        assert!(most_free < 10, "seed {seed}: {most_free} of 30 sensors free after the four returned");
+    }
+}

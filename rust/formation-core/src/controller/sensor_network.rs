@@ -71,6 +71,9 @@ pub struct SensorNetworkLaw {
     reach_tolerance: f64,
     groups: Groups,
     member: Vec<bool>,
+    /// Each sensor's group at the last update (a member of another group is free in a new one).
+    #[serde(default)]
+    last_group: Vec<i32>,
     level: Vec<i32>,
     membership: Membership,
     hood: Neighbourhood,
@@ -92,6 +95,7 @@ impl Law for SensorNetworkLaw {
             reach_tolerance: cfg.options.reach_tolerance,
             groups: Groups::new(n, m),
             member: vec![false; n],
+            last_group: vec![-1; n],
             level: vec![0; n],
             membership: Membership::with_capacity(n),
             hood: Neighbourhood::with_capacity(n),
@@ -102,6 +106,7 @@ impl Law for SensorNetworkLaw {
 
     fn reset(&mut self, world: &World, gains: &[SensorNetworkGains], diag: &mut Diagnostics) {
         self.groups.clear();
+        self.member.fill(false);
         self.update(world, gains, diag);
     }
 
@@ -157,8 +162,10 @@ impl Law for SensorNetworkLaw {
         self.present.clear();
         self.present.extend(world.targets.iter().map(|t| t.present));
         let prm = SplitParams { test_offset: g0.split_test_offset, line_tolerance: SPLIT_LINE_TOLERANCE };
+        self.last_group.clear();
+        self.last_group.extend_from_slice(&self.groups.group);
         self.groups.apply_events(&world.est_pos, &world.alive, &world.est_target_pos, &self.present, self.split, &prm);
-        self.groups.choose_leaders(&world.est_pos, &world.alive, &world.est_target_pos);
+        self.groups.choose_leaders(&world.est_pos, &world.alive, &world.est_target_pos, &self.member, &self.last_group);
         self.hood.build(&world.est_pos, &world.alive, g0.r_alpha());
         let hood = &self.hood;
         let of = |i: usize| hood.of(i);

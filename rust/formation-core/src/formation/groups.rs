@@ -138,19 +138,33 @@ impl Groups {
         best.map(|(_, g)| g)
     }
 
-    /// (5.3): the virtual leader of every present group, its sensor nearest the target.
-    pub fn choose_leaders(&mut self, pos: &[Vec2], alive: &[bool], targets: &[Vec2]) {
+    /// (5.3): the virtual leader of every present group, its member nearest the target.
+    /// `member[i]`, `last_group[i]`: sensor i's membership and group at the last update;
+    /// it counts as a member if it was one in the group it is in now. Free sensors — not linked yet, or just handed over by a lost
+    /// target's group (Remark 5.2) — lead only a group that has no member yet (its first
+    /// update, or a new group of a split); else one returning sensor nearer the target
+    /// would take the lead and leave every linked member free.
+    pub fn choose_leaders(&mut self, pos: &[Vec2], alive: &[bool], targets: &[Vec2], member: &[bool], last_group: &[i32]) {
         self.leader.fill(-1);
         self.best.fill(f64::INFINITY);
-        for i in 0..pos.len() {
-            let g = self.group[i];
-            if !alive[i] || g < 0 || !self.present[g as usize] {
-                continue;
-            }
-            let d = (pos[i] - targets[g as usize]).norm();
-            if d < self.best[g as usize] {
-                self.best[g as usize] = d;
-                self.leader[g as usize] = i as i32;
+        let group = &self.group;
+        let member = |i: usize| member.get(i).copied().unwrap_or(false) && last_group.get(i) == Some(&group[i]);
+        // Members first; a group without any then takes its nearest sensor.
+        for members_only in [true, false] {
+            for i in 0..pos.len() {
+                let g = self.group[i];
+                if !alive[i] || g < 0 || !self.present[g as usize] || (members_only && !member(i)) {
+                    continue;
+                }
+                let g = g as usize;
+                if !members_only && self.leader[g] >= 0 && member(self.leader[g] as usize) {
+                    continue;
+                }
+                let d = (pos[i] - targets[g]).norm();
+                if d < self.best[g] {
+                    self.best[g] = d;
+                    self.leader[g] = i as i32;
+                }
             }
         }
     }
@@ -195,7 +209,29 @@ mod tests {
         g.present.fill(true);
         g.apply_events(&pos, &alive, &targets, &[true, false, true], SplitMode::Named(SplitName::Line), &P);
         assert_eq!(g.group, vec![0, 0, 0, 0, 2, 2], "centroid (105, 0) is 100 m from group 0, 200 m from group 2");
-        g.choose_leaders(&pos, &alive, &targets);
+        // No member anywhere yet: each group's nearest sensor leads.
+        g.choose_leaders(&pos, &alive, &targets, &[false; 6], &[0, 0, 1, 1, 2, 2]);
         assert_eq!(g.leader, vec![0, -1, 4]);
+    }
+
+    #[test]
+    fn members_lead_and_sensors_handed_over_by_a_lost_group_do_not() {
+        // Group 0's members 0-2 trail target 0 at 60-80 m; sensor 3, handed over from the
+        // lost group 1, passes 10 m from target 0 on its way back.
+        let pos: Vec<Vec2> = [(-60.0, 0.0), (-70.0, 5.0), (-80.0, 0.0), (-10.0, 0.0)].iter().map(|&(x, y)| vec2(x, y)).collect();
+        let alive = vec![true; 4];
+        let targets = [vec2(0.0, 0.0), vec2(500.0, 0.0)];
+        let mut g = Groups::new(4, 2);
+        g.group.copy_from_slice(&[0, 0, 0, 0]);
+        g.present.copy_from_slice(&[true, false]);
+        let member = [true, true, true, true];
+        g.choose_leaders(&pos, &alive, &targets, &member, &[0, 0, 0, 1]);
+        assert_eq!(g.leader[0], 0, "the member nearest the target, not the free sensor nearer still");
+        // Once linked into group 0 (a member there at the last update) it may lead.
+        g.choose_leaders(&pos, &alive, &targets, &member, &[0, 0, 0, 0]);
+        assert_eq!(g.leader[0], 3);
+        // Free sensors only: the nearest of them.
+        g.choose_leaders(&pos, &alive, &targets, &[false, false, true, false], &[0, 0, 0, 0]);
+        assert_eq!(g.leader[0], 2, "sensor 2 is the only member");
     }
 }
