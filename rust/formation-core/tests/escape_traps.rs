@@ -83,3 +83,25 @@ fn long_wall_is_passed() {
     assert!(s.metrics.reached, "final error {:.0} m", s.metrics.final_tracking_error);
     assert_eq!(s.metrics.obstacle_penetrations, 0);
 }
+
+/// U traps whose opening is as wide as 2 r_β, with chapter-3 gains (r_β = 30 m, pull 9,
+/// repulsion 90/15): a robot pulled along the axis meets both wall ends at r_β at once,
+/// the rotational field that starts there turns it back out of range, and it chattered
+/// at the mouth for good (trap detection only counted steps with an obstacle inside r_β).
+#[test]
+fn an_opening_of_two_detection_ranges_is_no_hiding_place() {
+    for (width, depth, thickness, offset) in [(100.0, 120.0, 20.0, 0.0), (80.0, 80.0, 10.0, -25.0), (101.0, 200.0, 20.0, 0.0)] {
+        let text = format!(
+            "name = \"mouth\"\nduration = 1500.0\ncontroller = \"single\"\n[robots]\npositions = [[-400.0, {offset}]]\n[[targets]]\nstart = [400.0, 0.0]\n\
+             [[obstacles]]\nu_shape = {{ center = [0.0, 0.0], width = {width}, depth = {depth}, thickness = {thickness}, opening = \"west\" }}\n\
+             [gains]\nobstacle_range = 30.0\ntarget_attraction = 9.0\nobstacle_repulsion_inverse = 90.0\nobstacle_repulsion_linear = 15.0\n"
+        );
+        let mut s = Sim::from_toml(&text, None).expect("scenario");
+        while !s.finished() {
+            s.step(Action::Avf).unwrap();
+        }
+        let label = format!("U {width} × {depth}, walls {thickness}, start offset {offset}");
+        assert!(s.metrics.reached, "{label}: reaches the target (final error {:.0} m)", s.metrics.final_tracking_error);
+        assert_eq!(s.metrics.obstacle_penetrations, 0, "{label}: no contact");
+    }
+}

@@ -9,6 +9,14 @@
 
 use serde::{Deserialize, Serialize};
 
+/// [choice] The single-robot law's trap detection counts obstacles out to this multiple
+/// of r_β: the rotational field starts at r_β with a finite magnitude, so a robot pulled
+/// straight at an opening 2 r_β wide (both wall ends at r_β) is turned back out of range
+/// each time it enters and chatters there, never inside r_β for a whole window. (The
+/// formation laws keep r_β: a follower near an obstacle whose node recedes makes no
+/// progress without being trapped, and the wider range set such followers escaping.)
+pub const TRAP_RANGE: f64 = 1.1;
+
 /// The thresholds of trap detection (`[options]`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrapParams {

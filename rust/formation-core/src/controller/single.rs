@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::avoid_obstacles::{AvoidParams, avoid_obstacles_turning, obstacle_within};
-use super::escape::{EscapeTracker, TrapParams};
+use super::escape::{EscapeTracker, TRAP_RANGE, TrapParams};
 use super::target_view::TargetView;
 use super::{Diagnostics, Law, Role};
 use crate::error::Result;
@@ -146,7 +146,7 @@ impl Law for SingleLaw {
             for i in (0..world.n_robots()).filter(|&i| world.alive[i]) {
                 let p = world.est_pos[i];
                 // An escaping robot follows its obstacle out to escape_reach · r_β.
-                let reach = if self.escape.escaping(i) { self.options.escape_reach } else { 1.0 };
+                let reach = if self.escape.escaping(i) { self.options.escape_reach } else { TRAP_RANGE };
                 let near = obstacle_within(world, p, gains[i].obstacle_range * reach);
                 let e = (p - tv.pos).norm();
                 let c = direction_by_rule(self.options.rule, p, tv.pos, tv.future);
