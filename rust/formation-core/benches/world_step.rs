@@ -17,7 +17,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use formation_core::batch::{Batch, BatchOut};
+use formation_core::batch::{Batch, BatchBuffers};
 use formation_core::math::Vec2;
 use formation_core::observe::ObsConfig;
 use formation_core::reward::RewardConfig;
@@ -90,53 +90,12 @@ fn task_config(mode: ActionMode) -> TaskConfig {
     }
 }
 
-struct Buffers {
-    obs: Vec<f32>,
-    final_obs: Vec<f32>,
-    reward: Vec<f64>,
-    agent_reward: Vec<f32>,
-    alive: Vec<bool>,
-    terms: Vec<f64>,
-    flags: [Vec<bool>; 4],
-}
-
-impl Buffers {
-    fn new(b: usize, n: usize, d: usize) -> Self {
-        Self {
-            obs: vec![0.0; b * n * d],
-            final_obs: vec![0.0; b * n * d],
-            reward: vec![0.0; b],
-            agent_reward: vec![0.0; b * n],
-            alive: vec![false; b * n],
-            terms: vec![0.0; b * 5],
-            flags: [vec![false; b], vec![false; b], vec![false; b], vec![false; b]],
-        }
-    }
-
-    fn out(&mut self) -> BatchOut<'_> {
-        let [terminated, truncated, success, reset] = &mut self.flags;
-        BatchOut {
-            obs: &mut self.obs,
-            final_obs: &mut self.final_obs,
-            reward: &mut self.reward,
-            agent_reward: &mut self.agent_reward,
-            alive: &mut self.alive,
-            terms: &mut self.terms,
-            terminated,
-            truncated,
-            success,
-            reset,
-        }
-    }
-}
-
 fn batch(c: &mut Criterion) {
     let mut g = c.benchmark_group("batch");
     for (label, mode, sizes) in [("random", ActionMode::Acceleration, &[1usize, 64, 1024, 4096][..]), ("avf", ActionMode::Residual, &[1024, 4096][..])] {
         for &b in sizes {
             let mut batch = Batch::new(task_config(mode), b).unwrap();
-            let (n, d) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim());
-            let mut buf = Buffers::new(b, n, d);
+            let mut buf = BatchBuffers::new(&batch);
             batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut buf.obs).unwrap();
             // Random actions in [-1, 1] (a fixed table, cycled); residual mode uses 0 = AVF.
             let a = batch.action_len();

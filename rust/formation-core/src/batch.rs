@@ -32,6 +32,56 @@ pub struct BatchOut<'a> {
     pub reset: &'a mut [bool],
 }
 
+/// Owned output buffers sized for a batch, for Rust callers (the Python bindings write
+/// into their own numpy arrays through `BatchOut` instead).
+#[derive(Clone, Debug, Default)]
+pub struct BatchBuffers {
+    pub obs: Vec<f32>,
+    pub final_obs: Vec<f32>,
+    pub reward: Vec<f64>,
+    pub agent_reward: Vec<f32>,
+    pub alive: Vec<bool>,
+    pub terms: Vec<f64>,
+    pub terminated: Vec<bool>,
+    pub truncated: Vec<bool>,
+    pub success: Vec<bool>,
+    pub reset: Vec<bool>,
+}
+
+impl BatchBuffers {
+    pub fn new(batch: &Batch) -> Self {
+        let (b, n, d) = (batch.len(), batch.task0().n_robots(), batch.task0().obs_dim());
+        Self {
+            obs: vec![0.0; b * n * d],
+            final_obs: vec![0.0; b * n * d],
+            reward: vec![0.0; b],
+            agent_reward: vec![0.0; b * n],
+            alive: vec![false; b * n],
+            terms: vec![0.0; b * 5],
+            terminated: vec![false; b],
+            truncated: vec![false; b],
+            success: vec![false; b],
+            reset: vec![false; b],
+        }
+    }
+
+    /// The buffers as the `out` argument of [`Batch::step`].
+    pub fn out(&mut self) -> BatchOut<'_> {
+        BatchOut {
+            obs: &mut self.obs,
+            final_obs: &mut self.final_obs,
+            reward: &mut self.reward,
+            agent_reward: &mut self.agent_reward,
+            alive: &mut self.alive,
+            terms: &mut self.terms,
+            terminated: &mut self.terminated,
+            truncated: &mut self.truncated,
+            success: &mut self.success,
+            reset: &mut self.reset,
+        }
+    }
+}
+
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Batch {
     pub tasks: Vec<Task>,
@@ -174,51 +224,19 @@ mod tests {
         }
     }
 
-    /// Output buffers of a batch of `b` tasks (observations live apart, for resets).
-    struct Bufs {
-        final_obs: Vec<f32>,
-        reward: Vec<f64>,
-        agent_reward: Vec<f32>,
-        alive: Vec<bool>,
-        terms: Vec<f64>,
-        flags: [Vec<bool>; 4],
-    }
-
-    impl Bufs {
-        fn new(b: usize, n: usize, d: usize) -> Self {
-            let flags = [vec![false; b], vec![false; b], vec![false; b], vec![false; b]];
-            Self {
-                final_obs: vec![0.0; b * n * d],
-                reward: vec![0.0; b],
-                agent_reward: vec![0.0; b * n],
-                alive: vec![false; b * n],
-                terms: vec![0.0; b * 5],
-                flags,
-            }
-        }
-
-        fn out<'a>(&'a mut self, obs: &'a mut [f32]) -> BatchOut<'a> {
-            let [terminated, truncated, success, reset] = &mut self.flags;
-            let (final_obs, reward, agent_reward, alive, terms) =
-                (&mut self.final_obs, &mut self.reward, &mut self.agent_reward, &mut self.alive, &mut self.terms);
-            BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset }
-        }
-    }
-
     /// Bad actions in several envs: the error names the first, and no task moved.
     #[test]
     fn bad_actions_name_the_first_bad_env_and_change_nothing() {
         let b = 40;
         let mut batch = Batch::new(shape_family(4, None), b).unwrap();
-        let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
-        let mut obs = vec![0.0; b * n * d];
-        batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut obs).unwrap();
+        let a = batch.action_len();
+        let mut bufs = BatchBuffers::new(&batch);
+        batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut bufs.obs).unwrap();
         let before: Vec<_> = batch.tasks.iter().map(|t| t.sim.world.pos.clone()).collect();
         let mut act = vec![0.1f32; a * b];
         act[37 * a + 3] = f32::INFINITY;
         act[9 * a + 1] = f32::NAN;
-        let mut bufs = Bufs::new(b, n, d);
-        let err = batch.step(&act, true, bufs.out(&mut obs)).unwrap_err().to_string();
+        let err = batch.step(&act, true, bufs.out()).unwrap_err().to_string();
         assert!(err.contains("action[9]") && err.contains("NaN"), "{err}");
         assert!(batch.tasks.iter().zip(&before).all(|(t, p)| &t.sim.world.pos == p));
     }
@@ -232,19 +250,18 @@ mod tests {
         let mut batch = Batch::new(cfg.clone(), b).unwrap();
         let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
         let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
-        let mut obs = vec![0.0; b * n * d];
-        batch.reset(Some(&[Some(7), Some(8), Some(9)]), None, &mut obs).unwrap();
+        let mut bufs = BatchBuffers::new(&batch);
+        batch.reset(Some(&[Some(7), Some(8), Some(9)]), None, &mut bufs.obs).unwrap();
         for (i, t) in singles.iter_mut().enumerate() {
             t.seed(7 + i as u64);
             t.reset().unwrap();
         }
-        let mut bufs = Bufs::new(b, n, d);
         let mut one = vec![0.0f32; n * d];
         let mut resets = 0;
         for step in 0..100 {
             let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
-            batch.step(&act, true, bufs.out(&mut obs)).unwrap();
-            let (rw, rs) = (&bufs.reward, &bufs.flags[3]);
+            batch.step(&act, true, bufs.out()).unwrap();
+            let (rw, rs, obs) = (&bufs.reward, &bufs.reset, &bufs.obs);
             resets += rs.iter().filter(|r| **r).count();
             for (i, t) in singles.iter_mut().enumerate() {
                 let r = t.step(&act[i * a..(i + 1) * a]).unwrap();
