@@ -90,6 +90,9 @@ pub struct CooperativeLaw {
     escape: EscapeTracker,
     /// Each robot's target attraction after its obstacle terms (reused buffer).
     goal: Vec<Vec2>,
+    /// Each robot's own share of the summed obstacle terms (reused buffer).
+    #[serde(default)]
+    own: Vec<Vec2>,
 }
 
 impl CooperativeLaw {
@@ -100,8 +103,10 @@ impl CooperativeLaw {
     fn shared_obstacle_term(&mut self, world: &World, gains: &[CooperativeGains], tv: &TargetView, diag: &mut Diagnostics) -> Vec2 {
         let m = world.spec.obstacles.len();
         let (mut s, mut alive) = (Vec2::zeros(), 0usize);
+        self.own.resize(world.n_robots(), Vec2::zeros());
         for k in 0..world.n_robots() {
             self.goal[k] = Vec2::zeros();
+            self.own[k] = Vec2::zeros();
             if !world.alive[k] {
                 diag.rot_dir[k * m..(k + 1) * m].fill(0);
                 diag.rot_mag[k * m..(k + 1) * m].fill(0.0);
@@ -123,12 +128,16 @@ impl CooperativeLaw {
                 &mut diag.rot_mag[k * m..(k + 1) * m],
             );
             s += av.u;
+            self.own[k] = av.u;
             self.goal[k] = av.f_goal;
         }
         match self.sharing {
-            ObstacleSharing::Sum => s,
-            ObstacleSharing::Mean if alive > 0 => s / alive as f64,
-            ObstacleSharing::Mean => s,
+            ObstacleSharing::Mean if alive > 0 => {
+                let inv = 1.0 / alive as f64;
+                self.own.iter_mut().for_each(|o| *o *= inv);
+                s / alive as f64
+            }
+            _ => s,
         }
     }
 }
@@ -157,6 +166,7 @@ impl Law for CooperativeLaw {
             hood: Neighbourhood::with_capacity(n),
             escape: EscapeTracker::new(n),
             goal: vec![Vec2::zeros(); n],
+            own: vec![Vec2::zeros(); n],
         })
     }
 
@@ -178,6 +188,19 @@ impl Law for CooperativeLaw {
             }
             let g = &gains[i];
             let mut ui = shared;
+            // [choice] The other robots' obstacle terms never push robot i towards an
+            // obstacle it senses itself: in a concave corner one robot's turn along one
+            // wall points into the other wall, and with the (2.27) fallback a turn is at
+            // least as strong as the repulsion, so the sum drove robots through walls.
+            let mut others = shared - self.own[i];
+            for o in world.obstacles_near(p[i], g.r_beta) {
+                let c = world.contact(o, p[i]);
+                let into = others.dot(&c.normal);
+                if c.clearance <= g.r_beta && into < 0.0 {
+                    others -= c.normal * into;
+                    ui -= c.normal * into;
+                }
+            }
             for &j in self.hood.of(i) {
                 let j = j as usize;
                 let d = (p[i] - p[j]).norm();
@@ -207,7 +230,7 @@ impl Law for CooperativeLaw {
             if let (Some(tv), true) = (tv, world.alive[i]) {
                 let p = world.est_pos[i];
                 let near = obstacle_within(world, p, gains[i].r_beta);
-                self.escape.observe(i, world.t, (p - tv.pos).norm(), world.est_vel[i].norm(), near, &self.options.trap);
+                self.escape.observe_goal(i, world.t, tv.pos, |g| (p - g).norm(), world.est_vel[i].norm(), near, &self.options.trap, f64::NAN);
             }
         }
         diag.r_alpha_k = g.r_alpha0;

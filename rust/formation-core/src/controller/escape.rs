@@ -9,6 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::math::Vec2;
+
 /// [choice] The single-robot law's trap detection counts obstacles out to this multiple
 /// of r_β: the rotational field starts at r_β with a finite magnitude, so a robot pulled
 /// straight at an opening 2 r_β wide (both wall ends at r_β) is turned back out of range
@@ -40,6 +42,9 @@ pub struct EscapeTracker {
     /// Rotational direction c^or latched when the robot was found trapped (NaN: none),
     /// so that a boundary-following robot never turns back half-way.
     dir: Vec<f64>,
+    /// The goal's position when the robot was found trapped (see `observe_goal`).
+    #[serde(default)]
+    goal0: Vec<Vec2>,
 }
 
 impl EscapeTracker {
@@ -51,6 +56,7 @@ impl EscapeTracker {
             e_onset: vec![f64::INFINITY; n],
             t_near: vec![f64::NEG_INFINITY; n],
             dir: vec![f64::NAN; n],
+            goal0: vec![Vec2::zeros(); n],
         }
     }
 
@@ -61,6 +67,7 @@ impl EscapeTracker {
         self.e_onset.fill(f64::INFINITY);
         self.t_near.fill(f64::NEG_INFINITY);
         self.dir.fill(f64::NAN);
+        self.goal0.fill(Vec2::zeros());
     }
 
     #[inline]
@@ -96,19 +103,42 @@ impl EscapeTracker {
     /// robot would take now) if the robot is found trapped at this step.
     #[allow(clippy::too_many_arguments)]
     pub fn observe_toward(&mut self, i: usize, t: f64, e: f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
+        self.advance(i, t, e, e, speed, near, p, c);
+    }
+
+    /// [`EscapeTracker::observe_toward`] for a goal at `goal` now, with goal error
+    /// `err(q)` for a goal at q. [choice] An escape also ends once the robot is
+    /// `trap_progress` closer to where its goal was when it was trapped (the Bug2 hit
+    /// point rule with the goal held still): a goal that moves away as fast as the
+    /// robot follows the obstacle's boundary would otherwise keep it circling for good.
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe_goal(&mut self, i: usize, t: f64, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
+        if self.goal0.len() != self.escaping.len() {
+            self.goal0.resize(self.escaping.len(), Vec2::zeros());
+        }
+        let e = err(goal);
+        let e_held = if self.escaping[i] { err(self.goal0[i]) } else { e };
+        if self.advance(i, t, e, e_held, speed, near, p, c) {
+            self.goal0[i] = goal;
+        }
+    }
+
+    /// One step of trap detection; true when robot i is found trapped at this step.
+    #[allow(clippy::too_many_arguments)]
+    fn advance(&mut self, i: usize, t: f64, e: f64, e_held: f64, speed: f64, near: bool, p: &TrapParams, c: f64) -> bool {
         if near {
             self.t_near[i] = t;
         }
         if self.escaping[i] {
-            if e < self.e_onset[i] - p.progress || t - self.t_near[i] > p.window {
+            if e.min(e_held) < self.e_onset[i] - p.progress || t - self.t_near[i] > p.window {
                 self.clear(i, t);
             }
-            return;
+            return false;
         }
         if !near || !(e > p.goal_tolerance) {
             self.e_ref[i] = e;
             self.t_ref[i] = t;
-            return;
+            return false;
         }
         if !self.e_ref[i].is_finite() {
             self.e_ref[i] = e;
@@ -121,10 +151,12 @@ impl EscapeTracker {
             self.escaping[i] = true;
             self.e_onset[i] = e;
             self.dir[i] = c;
+            return true;
         } else if t - self.t_ref[i] >= p.window {
             self.e_ref[i] = e;
             self.t_ref[i] = t;
         }
+        false
     }
 }
 
@@ -172,5 +204,28 @@ mod tests {
         }
         assert!(e.escaping(0));
         assert!(!e.escaping(1));
+    }
+
+    /// A robot trapped at x = 0 whose goal, trapped at x = 100, recedes at 1 m/s while
+    /// the robot advances at 1 m/s: the goal error never falls, so only the held goal
+    /// (x = 100) ends the escape, once the robot is 5 m closer to it.
+    #[test]
+    fn a_receding_goal_ends_the_escape_at_the_held_goal() {
+        let (mut by_error, mut by_goal) = (EscapeTracker::new(1), EscapeTracker::new(1));
+        let mut left = None;
+        for k in 0..600 {
+            let t = k as f64 * 0.1;
+            let moving = (t - 30.0).max(0.0);
+            let (x, goal) = (moving, Vec2::new(100.0 + moving, 0.0));
+            let err = |g: Vec2| (g - Vec2::new(x, 0.0)).norm();
+            by_error.observe(0, t, err(goal), 1.0, true, &P);
+            by_goal.observe_goal(0, t, goal, err, 1.0, true, &P, 1.0);
+            if t > 20.5 && !by_goal.escaping(0) && left.is_none() {
+                left = Some(t);
+            }
+        }
+        assert!(by_error.escaping(0), "the goal error alone never ends it");
+        let left = left.expect("the held goal ends it");
+        assert!((35.0..=35.5).contains(&left), "left at {left} s: 5 m past x = 0 at 1 m/s from t = 30 s");
     }
 }

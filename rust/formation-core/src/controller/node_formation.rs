@@ -294,15 +294,15 @@ impl NodeFormation {
                     self.escape.observe_toward(i, world.t, e, world.est_vel[i].norm(), near, &self.options.trap, c);
                 } else {
                     let walled = ring && blocker.is_some() && !self.blocked[i];
-                    self.escape.observe_toward(i, world.t, e, world.est_vel[i].norm(), near, &self.options.trap, c);
+                    self.escape.observe_goal(i, world.t, diag.nodes[j], |q| (p - q).norm(), world.est_vel[i].norm(), near, &self.options.trap, c);
                     self.walled[i] = walled && self.escape.escaping(i);
                 }
             }
         }
         if advance {
-            let e = ((world.est_pos[l] - tv.pos).norm() - gains[l].goal_distance()).abs();
-            let c = direction_by_rule(self.options.rule, world.est_pos[l], tv_future.pos, tv_future.future);
-            self.escape.observe_toward(l, world.t, e, world.est_vel[l].norm(), self.blocked[l], &self.options.trap, c);
+            let (p, r) = (world.est_pos[l], gains[l].goal_distance());
+            let c = direction_by_rule(self.options.rule, p, tv_future.pos, tv_future.future);
+            self.escape.observe_goal(l, world.t, tv.pos, |q| ((p - q).norm() - r).abs(), world.est_vel[l].norm(), self.blocked[l], &self.options.trap, c);
         }
         diag.leader = l as i32;
         diag.tracking_point = world.pos[l];

@@ -496,7 +496,8 @@ pub struct OptionsConfig {
     pub leader_speed_fraction: f64,
     /// Leader hand-over (Alg. 3.2): a leader that has made less than this progress
     /// towards its target over `stall_window` seconds while an obstacle is in r_β
-    /// is hindered. 0 disables the progress condition (obstacle in r_β suffices).
+    /// is hindered (default 5 m, [choice] "trapped"). 0 disables the progress condition
+    /// (an obstacle in r_β suffices, the algorithm as printed).
     #[serde(default = "default_stall_progress")]
     pub stall_progress: f64,
     #[serde(default = "default_stall_window")]
@@ -543,7 +544,7 @@ fn default_trap_speed() -> f64 {
     0.05
 }
 fn default_stall_progress() -> f64 {
-    0.0
+    5.0
 }
 fn default_stall_window() -> f64 {
     10.0

@@ -1,0 +1,93 @@
+//! Walls and U's that no preset has, between a swarm and a target that keeps moving
+//! (drawn from a sweep of random geometries; each case failed before the rule it tests).
+
+use formation_core::{Action, Sim};
+
+/// A swarm of `count` robots spawned in an 80 m box at the origin (seed `seed`), a
+/// target from `target` at `velocity`, one obstacle table, chapter-4 speeds.
+fn scenario(controller: &str, count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2], obstacle: &str) -> Sim {
+    let text = format!(
+        "name = \"general\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"{controller}\"\n[robots]\n\
+         spawn = {{ count = {count}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
+         [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n[[obstacles]]\n{obstacle}\n",
+        target[0], target[1], velocity[0], velocity[1]
+    );
+    Sim::from_toml(&text, Some(seed)).expect("scenario")
+}
+
+/// Runs to the end; returns the number of leader changes.
+fn run(sim: &mut Sim) -> usize {
+    let (mut changes, mut last) = (0, sim.diag.leader);
+    while !sim.finished() {
+        sim.step(Action::Avf).unwrap();
+        changes += usize::from(sim.diag.leader != last);
+        last = sim.diag.leader;
+    }
+    changes
+}
+
+/// A target moving away about as fast as a robot following an obstacle's boundary gets
+/// round it: the robot never came `trap_progress` closer to the target than where it
+/// was trapped, so it kept circling the wall (or the U) for the whole run. It now leaves
+/// once it is that much closer to where the target was.
+#[test]
+fn a_receding_target_does_not_keep_a_robot_circling_the_obstacle() {
+    let cases = [
+        (54, [313.4, 170.5], [0.260, 0.136], "wall = { a = [202.5, -86.7], b = [115.6, 73.1], thickness = 10.0 }"),
+        (96, [279.0, 139.2], [0.245, 0.345], "wall = { a = [199.4, 12.8], b = [68.3, 275.7], thickness = 10.0 }"),
+        (196, [360.8, 76.6], [0.445, 0.172], "wall = { a = [225.2, 4.1], b = [175.4, 238.6], thickness = 10.0 }"),
+        (98, [431.6, -7.4], [-0.351, -0.150], "wall = { a = [187.6, -183.4], b = [192.7, 116.5], thickness = 10.0 }"),
+        (26, [379.0, 201.6], [0.224, 0.034], "u_shape = { center = [286.6, 129.5], width = 179.8, depth = 156.1, thickness = 10.0, opening = \"west\" }"),
+        (46, [451.2, 68.6], [0.252, -0.125], "u_shape = { center = [277.9, 32.6], width = 172.1, depth = 130.5, thickness = 10.0, opening = \"west\" }"),
+    ];
+    for (seed, target, velocity, obstacle) in cases {
+        let mut s = scenario("single", 1, seed, target, velocity, obstacle);
+        run(&mut s);
+        let m = &s.metrics;
+        assert!(m.reached, "case {seed} ({obstacle}): reaches the target (final error {:.0} m)", m.final_tracking_error);
+        assert_eq!(m.obstacle_penetrations, 0, "case {seed}: no contact");
+    }
+}
+
+/// (4.30) shares every robot's obstacle terms with all: in a concave corner one robot's
+/// turn along one wall pointed into the other wall for its neighbour, at least as strong
+/// as that neighbour's own repulsion, and the swarm was driven into and through the U.
+#[test]
+fn shared_obstacle_terms_never_push_a_robot_through_a_wall() {
+    let cases = [
+        (142, 5, [428.3, 68.8], [-0.459, -0.056], "u_shape = { center = [306.4, 33.9], width = 139.1, depth = 153.2, thickness = 10.0, opening = \"west\" }"),
+        (183, 4, [385.7, 205.8], [-0.344, -0.133], "u_shape = { center = [248.5, 108.7], width = 183.1, depth = 135.1, thickness = 10.0, opening = \"west\" }"),
+        (195, 7, [337.9, -95.2], [-0.178, 0.031], "u_shape = { center = [223.2, -64.3], width = 120.0, depth = 90.0, thickness = 10.0, opening = \"west\" }"),
+        (88, 4, [300.2, -23.1], [-0.090, 0.076], "u_shape = { center = [232.6, 1.3], width = 98.7, depth = 117.2, thickness = 10.0, opening = \"west\" }"),
+    ];
+    for (seed, count, target, velocity, obstacle) in cases {
+        let mut s = scenario("cooperative", count, seed, target, velocity, obstacle);
+        run(&mut s);
+        let m = &s.metrics;
+        assert_eq!(m.obstacle_penetrations, 0, "case {seed}: no robot inside the U (min clearance {:.1} m)", m.min_obstacle_clearance);
+        assert_eq!(m.robot_collisions, 0, "case {seed}: no collisions");
+        assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
+    }
+}
+
+/// With a leader hindered as soon as an obstacle is in range (Algorithm 3.2 as printed),
+/// every robot that took the lead at a wall met the same wall and handed it on: 40-100
+/// hand-overs, and the formation never got round. Hindered now also needs stalled
+/// progress (the `stall_progress` default): 9-16 hand-overs, and it gets round.
+#[test]
+fn a_formation_gets_round_a_wall_without_passing_the_lead_back_and_forth() {
+    let cases = [
+        (0, 5, [386.3, 109.3], [0.109, 0.305], "wall = { a = [199.5, 25.1], b = [152.8, 189.8], thickness = 10.0 }"),
+        (13, 3, [340.5, 83.8], [0.189, 0.396], "wall = { a = [158.9, -73.1], b = [100.3, 165.1], thickness = 10.0 }"),
+        (27, 3, [302.5, -183.3], [0.159, -0.441], "wall = { a = [72.5, -149.1], b = [125.0, -62.5], thickness = 10.0 }"),
+        (31, 4, [270.6, 156.8], [0.362, 0.128], "wall = { a = [141.1, 16.9], b = [89.9, 105.1], thickness = 10.0 }"),
+    ];
+    for (seed, count, target, velocity, obstacle) in cases {
+        let mut s = scenario("shape", count, seed, target, velocity, obstacle);
+        let changes = run(&mut s);
+        let m = &s.metrics;
+        assert!(m.reached, "case {seed}: the leader reaches r_τ (final error {:.0} m, {changes} hand-overs)", m.final_tracking_error);
+        assert!(changes <= 20, "case {seed}: {changes} hand-overs");
+        assert_eq!(m.obstacle_penetrations, 0, "case {seed}: no contact");
+    }
+}
