@@ -42,11 +42,21 @@ pub struct LeaderState {
     t_ref: f64,
     /// The leader's progress condition held at the last check.
     stalled: bool,
+    /// Hand-overs for hindrance since a leader last had no obstacle in range for a
+    /// whole window; each doubles the next leader's window.
+    #[serde(default)]
+    streak: u32,
+    /// Last time the leader had an obstacle in range.
+    #[serde(default)]
+    t_near: f64,
 }
+
+/// [choice] The stall window grows at most this many doublings.
+const MAX_STREAK: u32 = 4;
 
 impl Default for LeaderState {
     fn default() -> Self {
-        Self { leader: None, e_ref: f64::INFINITY, t_ref: 0.0, stalled: false }
+        Self { leader: None, e_ref: f64::INFINITY, t_ref: 0.0, stalled: false, streak: 0, t_near: f64::NEG_INFINITY }
     }
 }
 
@@ -65,7 +75,18 @@ impl LeaderState {
 
     /// Advances the stall window of the current leader (goal error `e`, obstacle in
     /// range `near`) and reports whether it is hindered now.
+    ///
+    /// [choice] Each hand-over for hindrance doubles the next leader's window (up to
+    /// `MAX_STREAK` times) until a leader has had no obstacle in range for a whole
+    /// window: when the new leader meets the same obstacle (a wall in the whole swarm's
+    /// way), handing on after one window only passes the lead round the swarm, and a
+    /// longer one lets it get round with the rotational field.
     pub fn hindered(&mut self, e: f64, near: bool, t: f64, p: &StallParams) -> bool {
+        if near {
+            self.t_near = t;
+        } else if t - self.t_near >= p.window {
+            self.streak = 0;
+        }
         if !near {
             self.restart(e, t);
             return false;
@@ -76,7 +97,7 @@ impl LeaderState {
         if !self.e_ref.is_finite() {
             self.restart(e, t);
         }
-        if t - self.t_ref >= p.window {
+        if t - self.t_ref >= p.window * f64::from(1u32 << self.streak.min(MAX_STREAK)) {
             self.stalled = self.e_ref - e < p.progress;
             self.e_ref = e;
             self.t_ref = t;
@@ -98,6 +119,9 @@ impl LeaderState {
             Some(n) => {
                 self.leader = Some(n);
                 self.restart(f64::INFINITY, t);
+                if leader_hindered && !broken {
+                    self.streak = (self.streak + 1).min(MAX_STREAK);
+                }
                 old
             }
             None if broken => {
@@ -134,6 +158,39 @@ mod tests {
         assert!(s.hindered(10.0, true, 1.0, &p));
         let old = s.hand_over(&pos, &[true; 3], &[false, true, true], vec2(100.0, 0.0), true, 1.0);
         assert_eq!((old, s.leader), (Some(1), Some(0)), "robot 2 is hindered too");
+    }
+
+    /// The time (s, steps of 0.1 s from `t0`) until a leader at a wall making no
+    /// progress is hindered.
+    fn time_to_hindrance(s: &mut LeaderState, t0: f64, p: &StallParams) -> f64 {
+        let mut t = t0;
+        while !s.hindered(100.0, true, t, p) {
+            t += 0.1;
+        }
+        t - t0
+    }
+
+    #[test]
+    fn each_hand_over_at_the_same_wall_doubles_the_next_window_until_clear() {
+        let pos = [vec2(0.0, 0.0), vec2(10.0, 0.0), vec2(20.0, 0.0)];
+        let p = StallParams { progress: 5.0, window: 10.0 };
+        let mut s = LeaderState { leader: Some(0), ..Default::default() };
+        let mut t = 0.0;
+        let mut windows = Vec::new();
+        for k in 0..6 {
+            let w = time_to_hindrance(&mut s, t, &p);
+            windows.push(w.round());
+            t += w;
+            let next = (k + 1) % 3;
+            s.hand_over(&pos, &[true; 3], &[false; 3], pos[next], true, t);
+        }
+        assert_eq!(windows, [10.0, 20.0, 40.0, 80.0, 160.0, 160.0], "doubling, capped at 2^4");
+        // A full window with no obstacle in range resets it.
+        for k in 0..=100 {
+            s.hindered(100.0, false, t + k as f64 * 0.1, &p);
+        }
+        t += 10.0;
+        assert_eq!(time_to_hindrance(&mut s, t, &p).round(), 10.0);
     }
 
     #[test]
