@@ -3,9 +3,9 @@
 //! (`trap_speed`) or has not come `trap_progress` closer to its goal over
 //! `trap_window` seconds (a robot circling in a U at full speed is as stuck as one at
 //! rest). It then escapes (boundary following, see `avoid_obstacles.rs`) until it is
-//! `trap_progress` closer to its goal than where it was trapped — the leave rule of
-//! the Bug2 family — or has had no obstacle in range for `trap_window` seconds.
-//! State per robot, advanced only in `Law::update`.
+//! `trap_progress` closer to its goal, or to where its goal was then, than where it was
+//! trapped — the leave rule of the Bug2 family — or has had no obstacle in range for
+//! `trap_window` seconds. State per robot, advanced only in `Law::update`.
 
 use serde::{Deserialize, Serialize};
 
