@@ -140,10 +140,11 @@ impl Groups {
 
     /// (5.3): the virtual leader of every present group, its member nearest the target.
     /// `member[i]`, `last_group[i]`: sensor i's membership and group at the last update;
-    /// it counts as a member if it was one in the group it is in now. Free sensors — not linked yet, or just handed over by a lost
-    /// target's group (Remark 5.2) — lead only a group that has no member yet (its first
-    /// update, or a new group of a split); else one returning sensor nearer the target
-    /// would take the lead and leave every linked member free.
+    /// it counts as a member if it was one in the group it is in now. Free sensors — not
+    /// linked yet, or just handed over by a lost target's group (Remark 5.2) — lead only a
+    /// group that has no member yet (its first update, or a new group of a split); else
+    /// one returning sensor nearer the target would take the lead and leave every linked
+    /// member free.
     pub fn choose_leaders(&mut self, pos: &[Vec2], alive: &[bool], targets: &[Vec2], member: &[bool], last_group: &[i32]) {
         self.leader.fill(-1);
         self.best.fill(f64::INFINITY);
@@ -230,7 +231,7 @@ mod tests {
         // Once linked into group 0 (a member there at the last update) it may lead.
         g.choose_leaders(&pos, &alive, &targets, &member, &[0, 0, 0, 0]);
         assert_eq!(g.leader[0], 3);
-        // Free sensors only: the nearest of them.
+        // Only sensor 2 is a member: it leads, though sensors 0, 1 and 3 are nearer.
         g.choose_leaders(&pos, &alive, &targets, &[false, false, true, false], &[0, 0, 0, 0]);
         assert_eq!(g.leader[0], 2, "sensor 2 is the only member");
     }

@@ -1,0 +1,91 @@
+//! Random walls or U's between a swarm and a moving target, none of them a preset's: the
+//! sweep behind the README's generality figures. Case k draws, with seed k, a swarm of
+//! 3, 4, 5 or 7 robots (or `--robots`) spawned in an 80 m box at the origin, a target
+//! 300-500 m away moving at 0.1-0.5 m/s in any direction, and one obstacle across the
+//! line between them. A case fails unless the controller reaches its goal within
+//! 1500 s with no collision and no obstacle contact.
+//!
+//! ```text
+//! cargo run --release -p formation-core --example obstacle_sweep -- --controller shape
+//!     [--kind wall|u] [--cases 200] [--robots N] [--extra '[options]\nstall_progress = 0.0']
+//! ```
+
+use formation_core::{Action, Sim};
+use rand::{Rng, RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn arg(args: &[String], name: &str) -> Option<String> {
+    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned()
+}
+
+/// The obstacle table of one case, across the line from the origin along `u` at `mid`.
+fn obstacle(r: &mut impl Rng, kind: &str, u: (f64, f64), mid: f64) -> String {
+    let (mx, my) = (mid * u.0, mid * u.1);
+    if kind == "wall" {
+        let (l, off) = (r.random_range(80.0..300.0), r.random_range(-0.5..0.5));
+        let (px, py) = (-u.1, u.0);
+        let (cx, cy) = (mx + px * off * l, my + py * off * l);
+        let (a, b) = ((cx - px * l / 2.0, cy - py * l / 2.0), (cx + px * l / 2.0, cy + py * l / 2.0));
+        format!("wall = {{ a = [{:.1}, {:.1}], b = [{:.1}, {:.1}], thickness = 10.0 }}", a.0, a.1, b.0, b.1)
+    } else {
+        let (w, d) = (r.random_range(70.0..200.0), r.random_range(50.0..160.0));
+        let off = r.random_range(-0.25..0.25) * w;
+        format!("u_shape = {{ center = [{:.1}, {:.1}], width = {w:.1}, depth = {d:.1}, thickness = 10.0, opening = \"west\" }}", mx + d / 2.0, my + off)
+    }
+}
+
+fn case(controller: &str, kind: &str, k: u64, robots: Option<usize>, extra: &str) -> (usize, String) {
+    let mut r = ChaCha8Rng::seed_from_u64(k);
+    let n = [3, 4, 5, 7][r.random_range(0..4)];
+    let heading: f64 = r.random_range(-0.6..0.6);
+    let u = (heading.cos(), heading.sin());
+    let dist = r.random_range(300.0..500.0);
+    let (speed, dir): (f64, f64) = (r.random_range(0.1..0.5), r.random_range(0.0..std::f64::consts::TAU));
+    let mid = r.random_range(0.35..0.6) * dist;
+    let obstacle = obstacle(&mut r, kind, u, mid);
+    let n = robots.unwrap_or(n);
+    let text = format!(
+        "name = \"sweep\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"{controller}\"\n[robots]\n\
+         spawn = {{ count = {n}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
+         [[targets]]\nstart = [{:.1}, {:.1}]\nvelocity = [{:.3}, {:.3}]\n[[obstacles]]\n{obstacle}\n{extra}\n",
+        dist * u.0,
+        dist * u.1,
+        speed * dir.cos(),
+        speed * dir.sin()
+    );
+    (n, text)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let controller = arg(&args, "--controller").unwrap_or_else(|| "cooperative".into());
+    let kind = arg(&args, "--kind").unwrap_or_else(|| "wall".into());
+    let cases: u64 = arg(&args, "--cases").and_then(|s| s.parse().ok()).unwrap_or(200);
+    let robots: Option<usize> = arg(&args, "--robots").and_then(|s| s.parse().ok());
+    let extra = arg(&args, "--extra").unwrap_or_default().replace("\\n", "\n");
+    let (mut fails, mut touched, mut collided) = (0, 0, 0);
+    for k in 0..cases {
+        let (n, text) = case(&controller, &kind, k, robots, &extra);
+        let mut sim = Sim::from_toml(&text, Some(k)).unwrap_or_else(|e| panic!("case {k}: {e}"));
+        let (mut handovers, mut leader) = (0, sim.diag.leader);
+        while !sim.finished() {
+            sim.step(Action::Avf).unwrap();
+            handovers += usize::from(sim.diag.leader != leader);
+            leader = sim.diag.leader;
+        }
+        let m = &sim.metrics;
+        touched += usize::from(m.obstacle_penetrations > 0);
+        collided += usize::from(m.robot_collisions > 0);
+        if !(m.time_to_reach.is_some() && m.robot_collisions == 0 && m.obstacle_penetrations == 0) {
+            fails += 1;
+            println!(
+                "FAIL case {k}: {n} robots, reached {:?}, final error {:.0} m, collisions {}, contacts {}, leader changes {handovers}",
+                m.time_to_reach.map(f64::round),
+                m.final_tracking_error,
+                m.robot_collisions,
+                m.obstacle_penetrations
+            );
+        }
+    }
+    println!("{controller} {kind}: {fails}/{cases} fail ({touched} with obstacle contact, {collided} with collisions)");
+}
