@@ -7,7 +7,7 @@
 //!
 //! ```text
 //! cargo run --release -p formation-core --example obstacle_sweep -- --controller shape
-//!     [--kind wall|u] [--cases 200] [--robots N] [--extra '[options]\nstall_progress = 0.0']
+//!     [--kind wall|u|gap|field] [--cases 200] [--robots N] [--extra '[options]\nstall_progress = 0.0'] [--print K]
 //! ```
 
 use formation_core::{Action, Sim};
@@ -27,6 +27,25 @@ fn obstacle(r: &mut impl Rng, kind: &str, u: (f64, f64), mid: f64) -> String {
         let (cx, cy) = (mx + px * off * l, my + py * off * l);
         let (a, b) = ((cx - px * l / 2.0, cy - py * l / 2.0), (cx + px * l / 2.0, cy + py * l / 2.0));
         format!("wall = {{ a = [{:.1}, {:.1}], b = [{:.1}, {:.1}], thickness = 10.0 }}", a.0, a.1, b.0, b.1)
+    } else if kind == "gap" {
+        // Two collinear walls with a gap between them, off the line by up to half a wall.
+        let (gap, l1, l2) = (r.random_range(30.0..160.0), r.random_range(60.0..200.0), r.random_range(60.0..200.0));
+        let off = r.random_range(-0.5..0.5) * (l1 + l2) / 2.0;
+        let (px, py) = (-u.1, u.0);
+        let at = |s: f64| (mx + px * (off + s), my + py * (off + s));
+        let wall = |a: (f64, f64), b: (f64, f64)| format!("wall = {{ a = [{:.1}, {:.1}], b = [{:.1}, {:.1}], thickness = 10.0 }}", a.0, a.1, b.0, b.1);
+        format!("{}\n[[obstacles]]\n{}", wall(at(-gap / 2.0 - l1), at(-gap / 2.0)), wall(at(gap / 2.0), at(gap / 2.0 + l2)))
+    } else if kind == "field" {
+        // 4-9 circles of radius 5-25 m scattered over the middle of the course.
+        let k = r.random_range(4..10);
+        let (px, py) = (-u.1, u.0);
+        (0..k)
+            .map(|_| {
+                let (a, b, rad) = (r.random_range(-0.3..0.3) * mid, r.random_range(-120.0..120.0), r.random_range(5.0..25.0));
+                format!("circle = {{ center = [{:.1}, {:.1}], radius = {rad:.1} }}", mx + u.0 * a + px * b, my + u.1 * a + py * b)
+            })
+            .collect::<Vec<_>>()
+            .join("\n[[obstacles]]\n")
     } else {
         let (w, d) = (r.random_range(70.0..200.0), r.random_range(50.0..160.0));
         let off = r.random_range(-0.25..0.25) * w;
@@ -63,6 +82,11 @@ fn main() {
     let cases: u64 = arg(&args, "--cases").and_then(|s| s.parse().ok()).unwrap_or(200);
     let robots: Option<usize> = arg(&args, "--robots").and_then(|s| s.parse().ok());
     let extra = arg(&args, "--extra").unwrap_or_default().replace("\\n", "\n");
+    // `--print K`: case K's scenario, to rerun with `formation-env run case.toml --seed K --plot ..`.
+    if let Some(k) = arg(&args, "--print").and_then(|s| s.parse().ok()) {
+        print!("{}", case(&controller, &kind, k, robots, &extra).1);
+        return;
+    }
     let (mut fails, mut touched, mut collided) = (0, 0, 0);
     for k in 0..cases {
         let (n, text) = case(&controller, &kind, k, robots, &extra);

@@ -186,19 +186,19 @@ impl NodeFormation {
             self.blocked[i] = world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].obstacle_range());
         }
         if advance {
-            let hindered = match self.leader.leader {
+            let (hindered, e) = match self.leader.leader {
                 Some(l) if world.alive[l] => {
-                    let e = ((world.est_pos[l] - tv.pos).norm() - gains[l].goal_distance()).abs();
-                    self.leader.hindered(e, self.blocked[l], world.t, &self.stall)
+                    let error = |q: Vec2| ((world.est_pos[l] - q).norm() - gains[l].goal_distance()).abs();
+                    (self.leader.hindered(error, tv.pos, self.blocked[l], world.t, &self.stall), error(tv.pos))
                 }
-                _ => false,
+                _ => (false, f64::INFINITY),
             };
             // [choice] a leader deposed for being hindered is not re-elected within
             // `stall_window` seconds, so the role does not bounce at an obstacle.
             for i in 0..n {
                 self.bar[i] = self.blocked[i] || world.t - self.deposed_at[i] < self.stall.window;
             }
-            if let Some(old) = self.leader.hand_over(&world.est_pos, &world.alive, &self.bar, tv.pos, hindered, world.t) {
+            if let Some(old) = self.leader.hand_over(&world.est_pos, &world.alive, &self.bar, tv.pos, hindered, e, world.t) {
                 self.escape.clear(old, world.t);
                 if hindered {
                     self.deposed_at[old] = world.t;
