@@ -1,8 +1,9 @@
-//! Random walls or U's between a swarm and a moving target, none of them a preset's: the
+//! Random obstacles between a swarm and a moving target, none of them a preset's: the
 //! sweep behind the README's generality figures. Case k draws, with seed k, a swarm of
 //! 3, 4, 5 or 7 robots (or `--robots`) spawned in an 80 m box at the origin, a target
-//! 300-500 m away moving at 0.1-0.5 m/s in any direction, and one obstacle across the
-//! line between them. A case fails unless the controller reaches its goal within
+//! 300-500 m away moving at 0.1-0.5 m/s in any direction, and across the line between
+//! them a wall, a U open towards the swarm, two walls in line with a 30-160 m gap, or a
+//! field of 4-9 circles. A case fails unless the controller reaches its goal within
 //! 1500 s with no collision and no obstacle contact.
 //!
 //! ```text
@@ -64,7 +65,7 @@ fn case(controller: &str, kind: &str, k: u64, robots: Option<usize>, extra: &str
     let obstacle = obstacle(&mut r, kind, u, mid);
     let n = robots.unwrap_or(n);
     let text = format!(
-        "name = \"sweep\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"{controller}\"\n[robots]\n\
+        "name = \"sweep_{kind}_{k}\"\ndt = 0.1\nduration = 1500.0\nseed = {k}\ncontroller = \"{controller}\"\n[robots]\n\
          spawn = {{ count = {n}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
          [[targets]]\nstart = [{:.1}, {:.1}]\nvelocity = [{:.3}, {:.3}]\n[[obstacles]]\n{obstacle}\n{extra}\n",
         dist * u.0,
@@ -82,7 +83,7 @@ fn main() {
     let cases: u64 = arg(&args, "--cases").and_then(|s| s.parse().ok()).unwrap_or(200);
     let robots: Option<usize> = arg(&args, "--robots").and_then(|s| s.parse().ok());
     let extra = arg(&args, "--extra").unwrap_or_default().replace("\\n", "\n");
-    // `--print K`: case K's scenario, to rerun with `formation-env run case.toml --seed K --plot ..`.
+    // `--print K`: case K as a scenario file (its seed included), for `formation-env run`.
     if let Some(k) = arg(&args, "--print").and_then(|s| s.parse().ok()) {
         print!("{}", case(&controller, &kind, k, robots, &extra).1);
         return;

@@ -91,3 +91,40 @@ fn a_formation_gets_round_a_wall_without_passing_the_lead_back_and_forth() {
         assert_eq!(m.obstacle_penetrations, 0, "case {seed}: no contact");
     }
 }
+
+/// Two walls with a gap narrower than the V, and U's deeper than r_β, across a V's way.
+/// With the stall measured against the moving target (which recedes while a leader
+/// slides round a wall end) and the doubled window ending after a leader had a window
+/// clear of obstacles (the next one walks up from behind the swarm), the lead went back
+/// and forth between two robots at the same wall for the whole run; and a leader
+/// following a U's wall out of it was deposed for moving away from the target, for a
+/// robot outside that walked back in. Now the stall is measured towards where the
+/// target was when the window began, the doubling lasts until a leader is past where the
+/// lead was handed on, and a leader escaping the obstacle that deposed the one before is
+/// not hindered by it.
+#[test]
+fn a_formation_gets_past_gaps_and_out_of_u_traps() {
+    let gap = |a: [f64; 4], b: [f64; 4]| {
+        format!(
+            "wall = {{ a = [{}, {}], b = [{}, {}], thickness = 10.0 }}\n[[obstacles]]\nwall = {{ a = [{}, {}], b = [{}, {}], thickness = 10.0 }}",
+            a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]
+        )
+    };
+    let u =
+        |c: [f64; 2], w: f64, d: f64| format!("u_shape = {{ center = [{}, {}], width = {w}, depth = {d}, thickness = 10.0, opening = \"west\" }}", c[0], c[1]);
+    let cases = [
+        (5, 3, [384.9, -105.5], [0.099, -0.177], gap([106.1, -251.4, 154.6, -74.3], [162.8, -44.4, 200.7, 94.0])),
+        (38, 3, [287.2, 138.5], [0.144, 0.032], gap([184.2, -66.5, 125.6, 55.0], [110.3, 86.8, 36.3, 240.1])),
+        (89, 7, [432.3, 164.4], [0.127, 0.009], gap([263.1, -90.8, 199.9, 75.4], [186.2, 111.4, 155.0, 193.4])),
+        (12, 3, [350.8, 235.2], [0.452, -0.111], u([184.7, 111.9], 123.3, 103.7)),
+        (19, 3, [276.6, 129.1], [0.097, -0.069], u([138.0, 81.2], 190.4, 81.9)),
+        (43, 4, [454.7, -79.1], [0.150, 0.275], u([234.8, 8.2], 162.3, 139.3)),
+    ];
+    for (seed, count, target, velocity, obstacle) in cases {
+        let mut s = scenario("shape", count, seed, target, velocity, &obstacle);
+        let changes = run(&mut s);
+        let m = &s.metrics;
+        assert!(m.reached, "case {seed}: the leader reaches r_τ (final error {:.0} m, {changes} hand-overs)", m.final_tracking_error);
+        assert_eq!((m.robot_collisions, m.obstacle_penetrations), (0, 0), "case {seed}: no collision, no contact");
+    }
+}

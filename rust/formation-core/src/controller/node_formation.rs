@@ -189,7 +189,16 @@ impl NodeFormation {
             let (hindered, e) = match self.leader.leader {
                 Some(l) if world.alive[l] => {
                     let error = |q: Vec2| ((world.est_pos[l] - q).norm() - gains[l].goal_distance()).abs();
-                    (self.leader.hindered(error, tv.pos, self.blocked[l] && !(self.escape.escaping(l) && self.leader.held_target().is_some()), world.t, &self.stall), error(tv.pos))
+                    (
+                        self.leader.hindered(
+                            error,
+                            tv.pos,
+                            self.blocked[l] && !(self.escape.escaping(l) && self.leader.held_target().is_some()),
+                            world.t,
+                            &self.stall,
+                        ),
+                        error(tv.pos),
+                    )
                 }
                 _ => (false, f64::INFINITY),
             };
