@@ -3,12 +3,14 @@
 //! 3, 4, 5 or 7 robots (or `--robots`) spawned in an 80 m box at the origin, a target
 //! 300-500 m away moving at 0.1-0.5 m/s in any direction, and across the line between
 //! them a wall, a U open towards the swarm, two walls in line with a 30-160 m gap, or a
-//! field of 4-9 circles. A case fails unless the controller reaches its goal within
-//! 1500 s with no collision and no obstacle contact.
+//! field of 4-9 circles (or nothing, `none`). A case fails unless the controller
+//! reaches its goal within 1500 s with no collision and no obstacle contact; the summary
+//! also counts the runs of a formation that end with its formation error above
+//! `options.formation_tolerance` ("unformed").
 //!
 //! ```text
 //! cargo run --release -p formation-core --example obstacle_sweep -- --controller shape
-//!     [--kind wall|u|gap|field] [--cases 200] [--robots N] [--extra '[options]\nstall_progress = 0.0'] [--print K]
+//!     [--kind wall|u|gap|field|none] [--cases 200] [--robots N] [--extra '[options]\nstall_progress = 0.0'] [--print K]
 //! ```
 
 use formation_core::{Action, Sim};
@@ -22,7 +24,10 @@ fn arg(args: &[String], name: &str) -> Option<String> {
 /// The obstacle table of one case, across the line from the origin along `u` at `mid`.
 fn obstacle(r: &mut impl Rng, kind: &str, u: (f64, f64), mid: f64) -> String {
     let (mx, my) = (mid * u.0, mid * u.1);
-    if kind == "wall" {
+    if kind == "none" {
+        // The same swarms and targets with nothing in the way (the baseline).
+        String::new()
+    } else if kind == "wall" {
         let (l, off) = (r.random_range(80.0..300.0), r.random_range(-0.5..0.5));
         let (px, py) = (-u.1, u.0);
         let (cx, cy) = (mx + px * off * l, my + py * off * l);
@@ -67,11 +72,12 @@ fn case(controller: &str, kind: &str, k: u64, robots: Option<usize>, extra: &str
     let text = format!(
         "name = \"sweep_{kind}_{k}\"\ndt = 0.1\nduration = 1500.0\nseed = {k}\ncontroller = \"{controller}\"\n[robots]\n\
          spawn = {{ count = {n}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
-         [[targets]]\nstart = [{:.1}, {:.1}]\nvelocity = [{:.3}, {:.3}]\n[[obstacles]]\n{obstacle}\n{extra}\n",
+         [[targets]]\nstart = [{:.1}, {:.1}]\nvelocity = [{:.3}, {:.3}]\n{}{extra}\n",
         dist * u.0,
         dist * u.1,
         speed * dir.cos(),
-        speed * dir.sin()
+        speed * dir.sin(),
+        if obstacle.is_empty() { String::new() } else { format!("[[obstacles]]\n{obstacle}\n") }
     );
     (n, text)
 }
@@ -88,7 +94,7 @@ fn main() {
         print!("{}", case(&controller, &kind, k, robots, &extra).1);
         return;
     }
-    let (mut fails, mut touched, mut collided) = (0, 0, 0);
+    let (mut fails, mut touched, mut collided, mut unformed) = (0, 0, 0, 0);
     for k in 0..cases {
         let (n, text) = case(&controller, &kind, k, robots, &extra);
         let mut sim = Sim::from_toml(&text, Some(k)).unwrap_or_else(|e| panic!("case {k}: {e}"));
@@ -100,6 +106,8 @@ fn main() {
         }
         let m = &sim.metrics;
         touched += usize::from(m.obstacle_penetrations > 0);
+        // Formations only (NaN elsewhere): the shape not held at the end of the run.
+        unformed += usize::from(m.final_formation_error > sim.config.options.formation_tolerance);
         collided += usize::from(m.robot_collisions > 0);
         if !(m.time_to_reach.is_some() && m.robot_collisions == 0 && m.obstacle_penetrations == 0) {
             fails += 1;
@@ -112,5 +120,5 @@ fn main() {
             );
         }
     }
-    println!("{controller} {kind}: {fails}/{cases} fail ({touched} with obstacle contact, {collided} with collisions)");
+    println!("{controller} {kind}: {fails}/{cases} fail ({touched} with obstacle contact, {collided} with collisions); {unformed} end unformed");
 }
