@@ -189,6 +189,9 @@ impl NodeFormation {
             let (hindered, e) = match self.leader.leader {
                 Some(l) if world.alive[l] => {
                     let error = |q: Vec2| ((world.est_pos[l] - q).norm() - gains[l].goal_distance()).abs();
+                    // [choice] after a hand-over for hindrance, a leader escaping the obstacle
+                    // (following its boundary away from the target) is getting round it, not
+                    // hindered: deposing it sent the lead back to a robot outside a U.
                     (
                         self.leader.hindered(
                             error,
