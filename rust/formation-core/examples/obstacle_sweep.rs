@@ -21,41 +21,52 @@ fn arg(args: &[String], name: &str) -> Option<String> {
     args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned()
 }
 
-/// The obstacle table of one case, across the line from the origin along `u` at `mid`.
+/// The kinds of obstacle a case can draw.
+const KINDS: [&str; 5] = ["wall", "u", "gap", "field", "none"];
+
+/// A wall table from `a` to `b`.
+fn wall(a: (f64, f64), b: (f64, f64)) -> String {
+    format!("wall = {{ a = [{:.1}, {:.1}], b = [{:.1}, {:.1}], thickness = 10.0 }}", a.0, a.1, b.0, b.1)
+}
+
+/// The obstacle tables of one case (one of `KINDS`), across the line from the origin
+/// along `u` at `mid`.
 fn obstacle(r: &mut impl Rng, kind: &str, u: (f64, f64), mid: f64) -> String {
     let (mx, my) = (mid * u.0, mid * u.1);
-    if kind == "none" {
+    // Across the line: the unit normal of `u`.
+    let (px, py) = (-u.1, u.0);
+    match kind {
         // The same swarms and targets with nothing in the way (the baseline).
-        String::new()
-    } else if kind == "wall" {
-        let (l, off) = (r.random_range(80.0..300.0), r.random_range(-0.5..0.5));
-        let (px, py) = (-u.1, u.0);
-        let (cx, cy) = (mx + px * off * l, my + py * off * l);
-        let (a, b) = ((cx - px * l / 2.0, cy - py * l / 2.0), (cx + px * l / 2.0, cy + py * l / 2.0));
-        format!("wall = {{ a = [{:.1}, {:.1}], b = [{:.1}, {:.1}], thickness = 10.0 }}", a.0, a.1, b.0, b.1)
-    } else if kind == "gap" {
-        // Two collinear walls with a gap between them, off the line by up to half a wall.
-        let (gap, l1, l2) = (r.random_range(30.0..160.0), r.random_range(60.0..200.0), r.random_range(60.0..200.0));
-        let off = r.random_range(-0.5..0.5) * (l1 + l2) / 2.0;
-        let (px, py) = (-u.1, u.0);
-        let at = |s: f64| (mx + px * (off + s), my + py * (off + s));
-        let wall = |a: (f64, f64), b: (f64, f64)| format!("wall = {{ a = [{:.1}, {:.1}], b = [{:.1}, {:.1}], thickness = 10.0 }}", a.0, a.1, b.0, b.1);
-        format!("{}\n[[obstacles]]\n{}", wall(at(-gap / 2.0 - l1), at(-gap / 2.0)), wall(at(gap / 2.0), at(gap / 2.0 + l2)))
-    } else if kind == "field" {
-        // 4-9 circles of radius 5-25 m scattered over the middle of the course.
-        let k = r.random_range(4..10);
-        let (px, py) = (-u.1, u.0);
-        (0..k)
-            .map(|_| {
-                let (a, b, rad) = (r.random_range(-0.3..0.3) * mid, r.random_range(-120.0..120.0), r.random_range(5.0..25.0));
-                format!("circle = {{ center = [{:.1}, {:.1}], radius = {rad:.1} }}", mx + u.0 * a + px * b, my + u.1 * a + py * b)
-            })
-            .collect::<Vec<_>>()
-            .join("\n[[obstacles]]\n")
-    } else {
-        let (w, d) = (r.random_range(70.0..200.0), r.random_range(50.0..160.0));
-        let off = r.random_range(-0.25..0.25) * w;
-        format!("u_shape = {{ center = [{:.1}, {:.1}], width = {w:.1}, depth = {d:.1}, thickness = 10.0, opening = \"west\" }}", mx + d / 2.0, my + off)
+        "none" => String::new(),
+        "wall" => {
+            let (l, off) = (r.random_range(80.0..300.0), r.random_range(-0.5..0.5));
+            let (cx, cy) = (mx + px * off * l, my + py * off * l);
+            wall((cx - px * l / 2.0, cy - py * l / 2.0), (cx + px * l / 2.0, cy + py * l / 2.0))
+        }
+        "gap" => {
+            // Two collinear walls with a gap between them, off the line by up to half a wall.
+            let (gap, l1, l2) = (r.random_range(30.0..160.0), r.random_range(60.0..200.0), r.random_range(60.0..200.0));
+            let off = r.random_range(-0.5..0.5) * (l1 + l2) / 2.0;
+            let at = |s: f64| (mx + px * (off + s), my + py * (off + s));
+            format!("{}\n[[obstacles]]\n{}", wall(at(-gap / 2.0 - l1), at(-gap / 2.0)), wall(at(gap / 2.0), at(gap / 2.0 + l2)))
+        }
+        "field" => {
+            // 4-9 circles of radius 5-25 m scattered over the middle of the course.
+            let k = r.random_range(4..10);
+            (0..k)
+                .map(|_| {
+                    let (a, b, rad) = (r.random_range(-0.3..0.3) * mid, r.random_range(-120.0..120.0), r.random_range(5.0..25.0));
+                    format!("circle = {{ center = [{:.1}, {:.1}], radius = {rad:.1} }}", mx + u.0 * a + px * b, my + u.1 * a + py * b)
+                })
+                .collect::<Vec<_>>()
+                .join("\n[[obstacles]]\n")
+        }
+        "u" => {
+            let (w, d) = (r.random_range(70.0..200.0), r.random_range(50.0..160.0));
+            let off = r.random_range(-0.25..0.25) * w;
+            format!("u_shape = {{ center = [{:.1}, {:.1}], width = {w:.1}, depth = {d:.1}, thickness = 10.0, opening = \"west\" }}", mx + d / 2.0, my + off)
+        }
+        _ => unreachable!("kind checked in main"),
     }
 }
 
@@ -86,6 +97,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let controller = arg(&args, "--controller").unwrap_or_else(|| "cooperative".into());
     let kind = arg(&args, "--kind").unwrap_or_else(|| "wall".into());
+    if !KINDS.contains(&kind.as_str()) {
+        eprintln!("--kind {kind:?}: must be one of {}", KINDS.join(", "));
+        std::process::exit(2);
+    }
     let cases: u64 = arg(&args, "--cases").and_then(|s| s.parse().ok()).unwrap_or(200);
     let robots: Option<usize> = arg(&args, "--robots").and_then(|s| s.parse().ok());
     let extra = arg(&args, "--extra").unwrap_or_default().replace("\\n", "\n");

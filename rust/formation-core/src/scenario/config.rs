@@ -494,10 +494,11 @@ pub struct OptionsConfig {
     /// must reach them (the condition of Theorem 3.1) [choice]; 1 turns it off.
     #[serde(default = "default_leader_speed_fraction")]
     pub leader_speed_fraction: f64,
-    /// Leader hand-over (Alg. 3.2): a leader that has made less than this progress
-    /// towards its target over `stall_window` seconds while an obstacle is in r_β
-    /// is hindered (default 5 m, [choice] "trapped"). 0 disables the progress condition
-    /// (an obstacle in r_β suffices, the algorithm as printed).
+    /// Leader hand-over (Alg. 3.2): a leader that has made less than this progress over
+    /// `stall_window` seconds, towards where its target was when the window began,
+    /// while an obstacle is in r_β is hindered (default 5 m, [choice] "trapped";
+    /// `formation/leader.rs`). 0 disables the progress condition (an obstacle in r_β
+    /// suffices, the algorithm as printed).
     #[serde(default = "default_stall_progress")]
     pub stall_progress: f64,
     #[serde(default = "default_stall_window")]
