@@ -122,7 +122,10 @@ fn main() {
         let m = &sim.metrics;
         touched += usize::from(m.obstacle_penetrations > 0);
         // Formations only (NaN elsewhere): the shape not held at the end of the run.
-        unformed += usize::from(m.final_formation_error > sim.config.options.formation_tolerance);
+        if m.final_formation_error > sim.config.options.formation_tolerance {
+            unformed += 1;
+            println!("UNFORMED case {k}: {n} robots, final formation error {:.1} m", m.final_formation_error);
+        }
         collided += usize::from(m.robot_collisions > 0);
         if !(m.time_to_reach.is_some() && m.robot_collisions == 0 && m.obstacle_penetrations == 0) {
             fails += 1;
