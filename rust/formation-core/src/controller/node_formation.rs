@@ -14,7 +14,7 @@ use super::target_view::TargetView;
 use super::{Diagnostics, Role};
 use crate::field::repel::repel;
 use crate::field::rotate_around_obstacle::{direction_by_rule, magnitude, tangent};
-use crate::formation::assign::{Goal, active_nodes, free_index, goal, settled_free_nodes};
+use crate::formation::assign::{Contest, Goal, UNCLAIMED, active_nodes, claim_nodes, free_index, goal, settled_free_nodes, spread_case_4};
 use crate::formation::leader::{LeaderState, StallParams};
 use crate::formation::node_index::NodeIndex;
 use crate::formation::nodes::{NodeShape, circle_min_radius, formation_angle, heading, phi_min, place, velocities};
@@ -71,6 +71,9 @@ pub struct NodeFormation {
     options: RotationOptions,
     stall: StallParams,
     reach_tolerance: f64,
+    /// `options.literal_circle`: Algorithm 3.1 on the circle as printed.
+    #[serde(default)]
+    literal_circle: bool,
     /// The leader's speed cap, `options.leader_speed_fraction × robots.max_speed`.
     leader_speed: f64,
     leader: LeaderState,
@@ -101,6 +104,9 @@ pub struct NodeFormation {
     nearest: Vec<Option<(usize, f64)>>,
     /// The free nodes of case 4 (Algorithm 3.1).
     free: NodeIndex,
+    /// Which robot each free node is claimed by (`assign::claim_nodes`).
+    #[serde(default)]
+    claim: Vec<u32>,
 }
 
 impl NodeFormation {
@@ -118,6 +124,7 @@ impl NodeFormation {
             options: RotationOptions::from_config(cfg),
             stall: StallParams { progress: cfg.options.stall_progress, window: cfg.options.stall_window },
             reach_tolerance: cfg.options.reach_tolerance,
+            literal_circle: cfg.options.literal_circle,
             leader_speed: cfg.options.leader_speed_fraction * cfg.robots.max_speed,
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
@@ -135,6 +142,7 @@ impl NodeFormation {
             index: NodeIndex::default(),
             nearest: Vec::with_capacity(n),
             free: NodeIndex::default(),
+            claim: Vec::with_capacity(n),
         }
     }
 
@@ -227,21 +235,37 @@ impl NodeFormation {
         self.index.rebuild_for_shape(shape, &diag.nodes, |_| true);
         active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active, &mut self.nearest);
         settled_free_nodes(shape, &diag.node_active, &mut self.settled);
+        // On the circle the held nodes are a closed wall round the target (its centre), and
+        // the formation is at rest about its goal: two robots that contend for one node there
+        // stay put for good, so one of them is sent on (`assign::claim_nodes`, `spread_case_4`).
+        let ring = matches!(shape, NodeShape::Circle { .. });
+        let contend = ring && !self.literal_circle;
+        self.claim.resize(diag.nodes.len(), UNCLAIMED);
+        if contend {
+            claim_nodes(&self.nearest, l, fg.collision_radius, &mut self.claim);
+        } else {
+            self.claim.fill(UNCLAIMED);
+        }
         free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);
         self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
         let mut err_sum = 0.0;
         let mut err_n = 0usize;
-        // On the circle the held nodes are a closed wall round the target (its centre).
-        let ring = matches!(shape, NodeShape::Circle { .. });
         let centre = diag.nodes.iter().fold(Vec2::zeros(), |a, q| a + q) / diag.nodes.len().max(1) as f64;
         self.walled.resize(n, false);
         for i in 0..n {
-            let g = if !world.alive[i] || i == l {
+            self.goals[i] = if !world.alive[i] || i == l {
                 Goal::None
             } else {
-                goal(shape, self.nearest[i], &self.free, &diag.nodes, &diag.node_active, world.est_pos[i], gains[i].follower().active_radius)
+                let fg = gains[i].follower();
+                let contest = contend.then_some(Contest { claim: &self.claim, r_r: fg.collision_radius });
+                goal(shape, self.nearest[i], &self.free, &diag.nodes, &diag.node_active, &world.est_pos, i, fg.active_radius, contest)
             };
-            self.goals[i] = g;
+        }
+        if contend {
+            spread_case_4(&mut self.goals, &world.est_pos, &diag.nodes, &self.free, &mut self.claim);
+        }
+        for i in 0..n {
+            let g = self.goals[i];
             diag.node[i] = if i == l { 0 } else { g.node().map_or(-1, |j| j as i32) };
             diag.role[i] = if !world.alive[i] {
                 Role::Broken

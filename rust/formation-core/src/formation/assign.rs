@@ -99,6 +99,31 @@ pub fn settled_free_nodes(shape: NodeShape, active: &[bool], settled: &mut Vec<b
     }
 }
 
+/// No robot claims the node (see [`claim_nodes`]).
+pub const UNCLAIMED: u32 = u32::MAX;
+
+/// [choice] On the circle a robot within this many r_a of its free nearest node, whose
+/// predecessor is free too, moves up at once: case 2 drives a robot at the edge of r_a
+/// out of it, case 3 pulls it back, and it chatters there while the predecessor stays free.
+pub const MOVE_UP_BAND: f64 = 1.5;
+
+/// `claim[j]`: the robot nearest node j among those within `reach` of it whose nearest
+/// follower node it is (ties: lower index), else [`UNCLAIMED`]. `nearest` is
+/// `active_nodes`' output; robot `skip` (the leader) claims nothing.
+pub fn claim_nodes(nearest: &[Option<(usize, f64)>], skip: usize, reach: f64, claim: &mut [u32]) {
+    claim.fill(UNCLAIMED);
+    for (i, near) in nearest.iter().enumerate() {
+        let Some((j, d)) = *near else { continue };
+        if i == skip || d > reach {
+            continue;
+        }
+        let c = claim[j];
+        if c == UNCLAIMED || d < nearest[c as usize].map_or(f64::INFINITY, |(_, e)| e) {
+            claim[j] = i as u32;
+        }
+    }
+}
+
 /// Rebuilds `free` over the nodes case 4 may send a robot to: on the circle the
 /// settled nodes ([`settled_free_nodes`]) while there are any, else the free nodes;
 /// never node 0.
@@ -114,27 +139,94 @@ pub fn free_index(shape: NodeShape, nodes: &[Vec2], active: &[bool], settled: &[
     }
 }
 
-/// Algorithm 3.1 for a follower at `p` whose `nearest_follower_node` is `nearest`: node 0
-/// (the leader's) is never a follower's goal. With every other node taken, the robot is pulled to its nearest node anyway
-/// (robot–robot repulsion keeps it clear of the holder). `free` indexes the
-/// candidate nodes of case 4 (see [`free_index`]).
-pub fn goal(shape: NodeShape, nearest: Option<(usize, f64)>, free: &NodeIndex, nodes: &[Vec2], active: &[bool], p: Vec2, r_a: f64) -> Goal {
-    let n = nodes.len();
+/// The contention rules of the circle for [`goal`]: [`claim_nodes`]' output and the
+/// robot's repulsion radius r_r.
+#[derive(Clone, Copy, Debug)]
+pub struct Contest<'a> {
+    pub claim: &'a [u32],
+    pub r_r: f64,
+}
+
+/// Algorithm 3.1 for follower `i` at `pos[i]` whose `nearest_follower_node` is `nearest`:
+/// node 0 (the leader's) is never a follower's goal. With every other node taken, the
+/// robot is pulled to its nearest node anyway (robot–robot repulsion keeps it clear of
+/// the holder). `free` indexes the candidate nodes of case 4 (see [`free_index`]);
+/// `contest` adds the circle's contention rules (None: the algorithm as printed).
+#[allow(clippy::too_many_arguments)]
+pub fn goal(
+    shape: NodeShape,
+    nearest: Option<(usize, f64)>,
+    free: &NodeIndex,
+    nodes: &[Vec2],
+    active: &[bool],
+    pos: &[Vec2],
+    i: usize,
+    r_a: f64,
+    contest: Option<Contest>,
+) -> Goal {
+    let (n, p) = (nodes.len(), pos[i]);
     let Some((jm1, dist)) = nearest else {
         return Goal::None;
     };
+    let free_pred = |j: usize| predecessor(shape, n, j).filter(|&q| !active[q]);
     if dist <= r_a {
-        return match predecessor(shape, n, jm1) {
-            Some(pred) if !active[pred] => Goal::MoveUp(pred),
-            _ => Goal::Hold(jm1),
+        return free_pred(jm1).map_or(Goal::Hold(jm1), Goal::MoveUp);
+    }
+    // [choice] a free node that a nearer robot within r_r of this one also goes to
+    // counts as taken (case 4): both pulled to it, they stop where their repulsion
+    // balances the pulls, both outside r_a, and neither ever takes it.
+    let mine = contest.is_none_or(|c| {
+        let k = c.claim[jm1];
+        k == UNCLAIMED || k == i as u32 || (pos[k as usize] - p).norm() > c.r_r
+    });
+    if mine && !active[jm1] {
+        return match free_pred(jm1).filter(|&q| q != 0) {
+            Some(q) if contest.is_some() && dist <= MOVE_UP_BAND * r_a => Goal::MoveUp(q),
+            _ => Goal::Pull(jm1),
         };
     }
-    if !active[jm1] {
-        return Goal::Pull(jm1);
-    }
-    match free.nearest(nodes, p, |_| true) {
+    match free.nearest(nodes, p, |k| mine || k != jm1) {
         Some((jm2, _)) => Goal::PullFree(jm2),
         None => Goal::Pull(jm1),
+    }
+}
+
+/// Case 4 with one robot per free node ([choice]): a free node that a robot goes to in
+/// case 2 or 3 stays its own, of the robots case 4 sends to one free node the nearest
+/// keeps it, and each other one in index order takes the nearest free node no robot goes
+/// to yet (or keeps its own when there is none). `chase` is scratch space, one per node.
+pub fn spread_case_4(goals: &mut [Goal], pos: &[Vec2], nodes: &[Vec2], free: &NodeIndex, chase: &mut [u32]) {
+    chase.fill(UNCLAIMED);
+    for (i, g) in goals.iter().enumerate() {
+        if let Goal::Pull(j) | Goal::MoveUp(j) = *g {
+            chase[j] = i as u32;
+        }
+    }
+    let mut losers = false;
+    for (i, g) in goals.iter().enumerate() {
+        let Goal::PullFree(j) = *g else { continue };
+        let c = chase[j];
+        if c != UNCLAIMED && !matches!(goals[c as usize], Goal::PullFree(_)) {
+            losers = true;
+        } else if c == UNCLAIMED || (pos[i] - nodes[j]).norm_squared() < (pos[c as usize] - nodes[j]).norm_squared() {
+            chase[j] = i as u32;
+            losers |= c != UNCLAIMED;
+        } else {
+            losers = true;
+        }
+    }
+    if !losers {
+        return;
+    }
+    for (i, g) in goals.iter_mut().enumerate() {
+        let Goal::PullFree(j) = *g else { continue };
+        if chase[j] == i as u32 {
+            continue;
+        }
+        if let Some((k, _)) = free.nearest(nodes, pos[i], |k| chase[k] == UNCLAIMED) {
+            chase[k] = i as u32;
+            *g = Goal::PullFree(k);
+        }
     }
 }
 
@@ -178,14 +270,23 @@ mod tests {
         let q = line(4);
         // Node 1's predecessor (0, the leader) is active: hold.
         let act = [true, false, false, false];
-        assert_eq!(goal(SHAPE, near(&q, vec2(-65.0, 5.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-65.0, 5.0), 25.0), Goal::Hold(1));
+        assert_eq!(goal(SHAPE, near(&q, vec2(-65.0, 5.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, &[vec2(-65.0, 5.0)], 0, 25.0, None), Goal::Hold(1));
         // Near node 2 whose predecessor 1 is free: move up to 1.
-        assert_eq!(goal(SHAPE, near(&q, vec2(-118.0, 0.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-118.0, 0.0), 25.0), Goal::MoveUp(1));
+        assert_eq!(
+            goal(SHAPE, near(&q, vec2(-118.0, 0.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, &[vec2(-118.0, 0.0)], 0, 25.0, None),
+            Goal::MoveUp(1)
+        );
         // Far from everything, nearest node free: pull to it.
-        assert_eq!(goal(SHAPE, near(&q, vec2(-120.0, 100.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-120.0, 100.0), 25.0), Goal::Pull(2));
+        assert_eq!(
+            goal(SHAPE, near(&q, vec2(-120.0, 100.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, &[vec2(-120.0, 100.0)], 0, 25.0, None),
+            Goal::Pull(2)
+        );
         // Nearest node taken: pull to the nearest free one.
         let act = [true, true, true, false];
-        assert_eq!(goal(SHAPE, near(&q, vec2(-120.0, 100.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, vec2(-120.0, 100.0), 25.0), Goal::PullFree(3));
+        assert_eq!(
+            goal(SHAPE, near(&q, vec2(-120.0, 100.0)), &free(SHAPE, &q, &act, &[false; 4]), &q, &act, &[vec2(-120.0, 100.0)], 0, 25.0, None),
+            Goal::PullFree(3)
+        );
     }
 
     #[test]
@@ -219,8 +320,62 @@ mod tests {
         settled_free_nodes(ring, &act, &mut settled);
         // Outside node 4 (held; node 3, its predecessor, is free and nearer than node 8).
         let p = q[4] * (110.0 / 65.8);
-        assert_eq!(goal(ring, near(&q, p), &free(ring, &q, &act, &[false; 9]), &q, &act, p, 25.0), Goal::PullFree(3), "literal case 4");
-        assert_eq!(goal(ring, near(&q, p), &free(ring, &q, &act, &settled), &q, &act, p, 25.0), Goal::PullFree(7));
+        assert_eq!(goal(ring, near(&q, p), &free(ring, &q, &act, &[false; 9]), &q, &act, &[p], 0, 25.0, None), Goal::PullFree(3), "literal case 4");
+        assert_eq!(goal(ring, near(&q, p), &free(ring, &q, &act, &settled), &q, &act, &[p], 0, 25.0, None), Goal::PullFree(7));
+    }
+
+    #[test]
+    fn of_two_robots_pulled_to_one_free_node_the_nearer_claims_it() {
+        let q = line(4);
+        // Robot 3 holds node 1. Robot 1 is 28 m from node 2, robot 2 39 m from it (46 m
+        // from node 1); they are 46 m apart.
+        let pos = [vec2(0.0, 0.0), vec2(-140.0, 20.0), vec2(-95.0, 30.0), vec2(-60.0, 0.0)];
+        let (mut act, mut nearest, mut claim) = (Vec::new(), Vec::new(), vec![0; 4]);
+        active_nodes(&index(&q), &q, &pos, &[true; 4], 25.0, &mut act, &mut nearest);
+        assert_eq!((nearest[1].unwrap().0, nearest[2].unwrap().0), (2, 2));
+        claim_nodes(&nearest, 0, 45.0, &mut claim);
+        assert_eq!(claim, vec![UNCLAIMED, 3, 1, UNCLAIMED], "the leader claims nothing; the nearer robot claims node 2");
+        let f = free(SHAPE, &q, &act, &[false; 4]);
+        let c = |r_r| Some(Contest { claim: &claim, r_r });
+        assert_eq!(goal(SHAPE, nearest[1], &f, &q, &act, &pos, 1, 25.0, c(45.0)), Goal::Pull(2));
+        // Within r_r of the claimant the other goes to the nearest other free node ...
+        assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, c(50.0)), Goal::PullFree(3));
+        // ... farther off it is not in its way and keeps going.
+        assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, c(45.0)), Goal::Pull(2));
+        // Beyond `reach` nobody claims.
+        claim_nodes(&nearest, 0, 20.0, &mut claim);
+        assert_eq!(claim, vec![UNCLAIMED, 3, UNCLAIMED, UNCLAIMED]);
+    }
+
+    #[test]
+    fn a_robot_just_outside_r_a_moves_up_to_a_free_predecessor() {
+        let ring = NodeShape::Circle { radius: 65.8 };
+        let q: Vec<Vec2> = (0..9).map(|j| vec2(65.8 * (0.7 * j as f64).cos(), 65.8 * (0.7 * j as f64).sin())).collect();
+        let mut act = [true; 9];
+        act[3] = false;
+        act[4] = false;
+        let f = free(ring, &q, &act, &[false; 9]);
+        let at = |r: f64| [q[4] + (q[4] / 65.8) * r];
+        let c = Some(Contest { claim: &[UNCLAIMED; 9], r_r: 45.0 });
+        // 30 m outside node 4 (free), whose predecessor 3 is free: move up to 3.
+        assert_eq!(goal(ring, Some((4, 30.0)), &f, &q, &act, &at(30.0), 0, 25.0, c), Goal::MoveUp(3));
+        // Farther than 1.5 r_a: pulled to node 4 (case 3).
+        assert_eq!(goal(ring, Some((4, 40.0)), &f, &q, &act, &at(40.0), 0, 25.0, c), Goal::Pull(4));
+        // As printed: case 3.
+        assert_eq!(goal(ring, Some((4, 30.0)), &f, &q, &act, &at(30.0), 0, 25.0, None), Goal::Pull(4));
+    }
+
+    #[test]
+    fn case_4_sends_one_robot_to_each_free_node() {
+        let q = line(5);
+        let act = [true, true, false, false, false];
+        let f = free(SHAPE, &q, &act, &[false; 5]);
+        // Robots 1 and 2 both sent to node 2 (robot 2 nearer), robot 3 goes to node 4 in case 3.
+        let pos = [vec2(0.0, 0.0), vec2(-120.0, 80.0), vec2(-120.0, 60.0), vec2(-240.0, 30.0)];
+        let mut goals = [Goal::None, Goal::PullFree(2), Goal::PullFree(2), Goal::Pull(4)];
+        let mut chase = vec![0; 5];
+        spread_case_4(&mut goals, &pos, &q, &f, &mut chase);
+        assert_eq!(goals, [Goal::None, Goal::PullFree(3), Goal::PullFree(2), Goal::Pull(4)], "node 4 stays robot 3's");
     }
 
     #[test]

@@ -521,6 +521,11 @@ pub struct OptionsConfig {
     /// already found to be members, so a cluster detached from the group stays free.
     #[serde(default)]
     pub literal_membership: bool,
+    /// Node reaching on the circle (Algorithm 3.1): true as printed; false (default, spec
+    /// [choice]) with the contention rules of `formation/assign.rs` (claims, one robot
+    /// per free node in case 4, moving up from the edge of r_a).
+    #[serde(default)]
+    pub literal_circle: bool,
 }
 
 fn default_rotation_rule() -> RotationRule {
