@@ -104,7 +104,8 @@ pub struct NodeFormation {
     nearest: Vec<Option<(usize, f64)>>,
     /// The free nodes of case 4 (Algorithm 3.1).
     free: NodeIndex,
-    /// Which robot each free node is claimed by (`assign::claim_nodes`).
+    /// Per node on the circle: the claims of `assign::claim_nodes`, then the scratch space
+    /// of `assign::spread_case_4`.
     #[serde(default)]
     claim: Vec<u32>,
 }
@@ -240,11 +241,9 @@ impl NodeFormation {
         // stay put for good, so one of them is sent on (`assign::claim_nodes`, `spread_case_4`).
         let ring = matches!(shape, NodeShape::Circle { .. });
         let contend = ring && !self.literal_circle;
-        self.claim.resize(diag.nodes.len(), UNCLAIMED);
         if contend {
+            self.claim.resize(diag.nodes.len(), UNCLAIMED);
             claim_nodes(&self.nearest, l, fg.collision_radius, &mut self.claim);
-        } else {
-            self.claim.fill(UNCLAIMED);
         }
         free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);
         self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
