@@ -180,6 +180,7 @@ pub fn goal(
         k == UNCLAIMED || k == i as u32 || (pos[k as usize] - p).norm() > c.r_r
     });
     if mine && !active[jm1] {
+        // Never up to node 0: it is the leader's (off the leader on a ring wider than r_τ).
         return match free_pred(jm1).filter(|&q| q != 0) {
             Some(q) if contest.is_some() && dist <= MOVE_UP_BAND * r_a => Goal::MoveUp(q),
             _ => Goal::Pull(jm1),
@@ -206,14 +207,13 @@ pub fn spread_case_4(goals: &mut [Goal], pos: &[Vec2], nodes: &[Vec2], free: &No
     for (i, g) in goals.iter().enumerate() {
         let Goal::PullFree(j) = *g else { continue };
         let c = chase[j];
-        if c != UNCLAIMED && !matches!(goals[c as usize], Goal::PullFree(_)) {
-            losers = true;
-        } else if c == UNCLAIMED || (pos[i] - nodes[j]).norm_squared() < (pos[c as usize] - nodes[j]).norm_squared() {
+        // A case-4 rival nearer the node than this robot, or one in case 2 or 3, keeps it.
+        let rival = c != UNCLAIMED
+            && (!matches!(goals[c as usize], Goal::PullFree(_)) || (pos[c as usize] - nodes[j]).norm_squared() <= (pos[i] - nodes[j]).norm_squared());
+        if !rival {
             chase[j] = i as u32;
-            losers |= c != UNCLAIMED;
-        } else {
-            losers = true;
         }
+        losers |= c != UNCLAIMED;
     }
     if !losers {
         return;
