@@ -118,6 +118,18 @@ fn insert_nearest(best: &mut Vec<(f64, u32)>, cap: usize, key: f64, idx: u32) {
     best[k] = e;
 }
 
+/// Inserts `(key, idx)` into ascending `best` after every entry with a key ≤ `key`.
+#[inline]
+fn sorted_insert(best: &mut Vec<(f64, u32)>, key: f64, idx: u32) {
+    best.push((key, idx));
+    let mut k = best.len() - 1;
+    while k > 0 && key < best[k - 1].0 {
+        best[k] = best[k - 1];
+        k -= 1;
+    }
+    best[k] = (key, idx);
+}
+
 /// The target robot `i` pursues: its group's target if present, else the first present one.
 pub fn target_of(world: &World, diag: &Diagnostics, i: usize) -> Option<usize> {
     let g = diag.group.get(i).copied().unwrap_or(-1);
@@ -151,51 +163,63 @@ impl Observer {
 
     #[allow(clippy::too_many_arguments)]
     fn observe_robot(&mut self, cfg: &ObsConfig, world: &World, diag: &Diagnostics, u_avf: &[Vec2], time_frac: f64, i: usize, row: &mut [f32]) {
-        row.fill(0.0);
         if !world.alive[i] {
+            row.fill(0.0);
             return;
         }
         let inv_l = 1.0 / cfg.position_scale;
         let inv_v = 1.0 / world.spec.limits.max_speed;
         let (p, v) = (world.est_pos[i], world.est_vel[i]);
-        let put = |row: &mut [f32], k: usize, x: Vec2, s: f64| {
-            row[k] = f(x.x * s);
-            row[k + 1] = f(x.y * s);
-        };
-        put(row, 0, v, inv_v);
+        let pair = |x: Vec2, s: f64| [f(x.x * s), f(x.y * s)];
+        // The fixed part is built on the stack and copied once; the slots start zeroed.
+        let mut head = [0.0f32; BASE_DIM];
+        head[0..2].copy_from_slice(&pair(v, inv_v));
         if let Some(k) = target_of(world, diag, i) {
-            put(row, 2, world.est_target_pos[k] - p, inv_l);
-            put(row, 4, world.est_target_vel[k] - v, inv_v);
-            row[6] = 1.0;
+            head[2..4].copy_from_slice(&pair(world.est_target_pos[k] - p, inv_l));
+            head[4..6].copy_from_slice(&pair(world.est_target_vel[k] - v, inv_v));
+            head[6] = 1.0;
         }
         let node = diag.node[i];
         if node >= 0 && (node as usize) < diag.nodes.len() {
-            put(row, 7, diag.nodes[node as usize] - p, inv_l);
-            row[9] = 1.0;
+            head[7..9].copy_from_slice(&pair(diag.nodes[node as usize] - p, inv_l));
+            head[9] = 1.0;
         }
         let leader = leader_of(diag, i);
         if leader >= 0 && (leader as usize) < world.n_robots() && world.alive[leader as usize] {
-            put(row, 10, world.est_pos[leader as usize] - p, inv_l);
-            row[12] = 1.0;
+            head[10..12].copy_from_slice(&pair(world.est_pos[leader as usize] - p, inv_l));
+            head[12] = 1.0;
         }
         let role = diag.role[i];
-        row[13] = (role == Role::Leader) as u8 as f32;
-        row[14] = (role == Role::Active) as u8 as f32;
-        row[15] = (role == Role::Free) as u8 as f32;
-        row[16] = 1.0;
-        row[17] = diag.group[i] as f32;
-        row[18] = time_frac as f32;
+        head[13] = (role == Role::Leader) as u8 as f32;
+        head[14] = (role == Role::Active) as u8 as f32;
+        head[15] = (role == Role::Free) as u8 as f32;
+        head[16] = 1.0;
+        head[17] = diag.group[i] as f32;
+        head[18] = time_frac as f32;
+        let (head_out, slots) = row.split_at_mut(BASE_DIM);
+        head_out.copy_from_slice(&head);
+        slots.fill(0.0);
 
-        // k nearest neighbours within the sensing radius (ascending index, then by distance).
+        // k nearest neighbours within the sensing radius (by distance, then index).
         // The k smallest (distance², index) pairs do not depend on the visiting order.
         self.best.clear();
         let (best, k) = (&mut self.best, cfg.neighbours);
-        self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| insert_nearest(best, k, d2, j as u32));
-        for (s, &(_, j)) in self.best.iter().enumerate() {
-            let k = BASE_DIM + NEIGHBOUR_DIM * s;
-            put(row, k, world.est_pos[j as usize] - p, inv_l);
-            put(row, k + 2, world.est_vel[j as usize] - v, inv_v);
-            row[k + 4] = 1.0;
+        if self.grid.is_brute() {
+            // Ascending j: a stable insertion sort by distance² alone breaks ties by index.
+            let r2 = cfg.sensing_radius * cfg.sensing_radius;
+            for (j, (q, a)) in world.est_pos.iter().zip(&world.alive).enumerate() {
+                let d2 = (q - p).norm_squared();
+                if j != i && *a && d2 <= r2 {
+                    sorted_insert(best, d2, j as u32);
+                }
+            }
+            best.truncate(k);
+        } else {
+            self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| insert_nearest(best, k, d2, j as u32));
+        }
+        for (slot, &(_, j)) in slots.chunks_exact_mut(NEIGHBOUR_DIM).zip(&self.best) {
+            let ([x, y], [vx, vy]) = (pair(world.est_pos[j as usize] - p, inv_l), pair(world.est_vel[j as usize] - v, inv_v));
+            slot.copy_from_slice(&[x, y, vx, vy, 1.0]);
         }
 
         // m nearest obstacle primitives within range, by clearance.
@@ -206,16 +230,15 @@ impl Observer {
                 insert_nearest(&mut self.best, cfg.obstacles, c.clearance, o as u32);
             }
         }
-        let base = BASE_DIM + NEIGHBOUR_DIM * cfg.neighbours;
-        for (s, &(_, o)) in self.best.iter().enumerate() {
-            let k = base + OBSTACLE_DIM * s;
-            put(row, k, world.contact(o as usize, p).point - p, inv_l);
-            row[k + 2] = 1.0;
+        let (_, slots) = slots.split_at_mut(NEIGHBOUR_DIM * cfg.neighbours);
+        for (slot, &(_, o)) in slots.chunks_exact_mut(OBSTACLE_DIM).zip(&self.best) {
+            let [x, y] = pair(world.contact(o as usize, p).point - p, inv_l);
+            slot.copy_from_slice(&[x, y, 1.0]);
         }
         if cfg.include_avf {
-            let k = base + OBSTACLE_DIM * cfg.obstacles;
             let a = world.spec.limits.max_accel;
-            put(row, k, crate::math::clamp_norm(u_avf[i], a), 1.0 / a);
+            let k = OBSTACLE_DIM * cfg.obstacles;
+            slots[k..k + 2].copy_from_slice(&pair(crate::math::clamp_norm(u_avf[i], a), 1.0 / a));
         }
     }
 }

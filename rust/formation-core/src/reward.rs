@@ -17,8 +17,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::controller::Diagnostics;
+use crate::math::sqrt_below;
 use crate::world::World;
-use crate::world::grid::Grid;
+use crate::world::grid::{BRUTE_FORCE_MAX, Grid, use_brute};
 
 pub const TERM_NAMES: [&str; 5] = ["tracking", "formation", "collision", "clearance", "effort"];
 pub const N_TEAM: usize = 2;
@@ -73,6 +74,9 @@ pub struct Rewards {
     /// Mean of the individual terms over the robots alive at the start of the step.
     pub individual_mean: [f64; N_INDIVIDUAL],
     grid: Grid,
+    /// Per robot: alive robots closer than the contact distance (scratch).
+    #[serde(default)]
+    hits: Vec<u32>,
 }
 
 impl Rewards {
@@ -103,7 +107,7 @@ impl Rewards {
         let r = world.spec.robot_radius;
         let contact = 2.0 * r;
         let inv_a2 = 1.0 / (world.spec.limits.max_accel * world.spec.limits.max_accel);
-        self.grid.rebuild(&world.pos, &world.alive, contact.max(1e-6));
+        self.count_contacts(world, contact, counted);
         let mut sum = [0.0; N_INDIVIDUAL];
         let mut count = 0usize;
         for i in 0..world.n_robots() {
@@ -111,11 +115,7 @@ impl Rewards {
                 self.individual[i] = [0.0; N_INDIVIDUAL];
                 continue;
             }
-            let mut hits = 0usize;
-            if world.alive[i] && contact > 0.0 {
-                // Order does not matter for a count; sqrt(|p_j - p_i|²) is the norm bit for bit.
-                self.grid.visit(&world.pos, &world.alive, i, contact, |_, d2| hits += crate::math::sqrt_below(d2, contact) as usize);
-            }
+            let hits = if world.alive[i] { self.hits[i] } else { 0 };
             let mut near_obstacles = 0.0;
             // Obstacles farther than radius + margin add exactly +0 (bounding test).
             for o in world.obstacles_near(world.pos[i], r + cfg.safety_margin) {
@@ -132,5 +132,39 @@ impl Rewards {
         }
         let c = count.max(1) as f64;
         self.individual_mean = [sum[0] / c, sum[1] / c, sum[2] / c];
+    }
+
+    /// `hits[i]`: alive robots j ≠ i with |p_j − p_i| < `contact`, for the alive robots
+    /// in `counted`. A small swarm tests each pair once (|p_j − p_i|² is the same bits
+    /// either way round); a large one queries the grid per robot.
+    fn count_contacts(&mut self, world: &World, contact: f64, counted: &[bool]) {
+        let (pos, alive, n) = (&world.pos, &world.alive, world.n_robots());
+        self.hits.clear();
+        self.hits.resize(n, 0);
+        if !(contact > 0.0) {
+            return;
+        }
+        let r2 = contact * contact;
+        let touching = |d2: f64| d2 <= r2 && sqrt_below(d2, contact);
+        if use_brute(n, BRUTE_FORCE_MAX) {
+            for i in 0..n {
+                if !alive[i] {
+                    continue;
+                }
+                for j in i + 1..n {
+                    if alive[j] && touching((pos[j] - pos[i]).norm_squared()) {
+                        self.hits[i] += 1;
+                        self.hits[j] += 1;
+                    }
+                }
+            }
+            return;
+        }
+        self.grid.rebuild(pos, alive, contact);
+        for i in (0..n).filter(|&i| counted[i] && alive[i]) {
+            let mut h = 0;
+            self.grid.visit(pos, alive, i, contact, |_, d2| h += touching(d2) as u32);
+            self.hits[i] = h;
+        }
     }
 }

@@ -150,3 +150,56 @@ fn obstacle_bounding_test_never_drops_an_obstacle_in_range() {
         }
     }
 }
+
+/// Observations and per-robot rewards of a learning task, step by step.
+fn run_task(text: &str, mode: QueryMode, steps: usize) -> (Vec<Vec<f32>>, Vec<Vec<f32>>) {
+    use formation_core::observe::ObsConfig;
+    use formation_core::reward::RewardConfig;
+    use formation_core::task::{ActionConfig, Source, Task, TaskConfig};
+    let prev = set_query_mode(mode);
+    let cfg = TaskConfig {
+        source: Source::Fixed(Box::new(parse(text).unwrap())),
+        action: ActionConfig::default(),
+        obs: ObsConfig { sensing_radius: 80.0, ..ObsConfig::default() },
+        reward: RewardConfig::default(),
+        max_steps: None,
+        terminate_on_success: Some(false),
+        trail_len: 0,
+    };
+    let mut task = Task::new(cfg).unwrap();
+    task.reset().unwrap();
+    let (n, d) = (task.n_robots(), task.obs_dim());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut obs, mut rewards) = (Vec::new(), Vec::new());
+    for _ in 0..steps {
+        let a: Vec<f32> = (0..2 * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        task.step(&a).unwrap();
+        let (mut o, mut r) = (vec![0.0; n * d], vec![0.0; n]);
+        task.observe(&mut o);
+        task.agent_rewards(&mut r);
+        obs.push(o);
+        rewards.push(r);
+    }
+    set_query_mode(prev);
+    (obs, rewards)
+}
+
+#[test]
+fn observations_and_rewards_are_bit_identical_with_and_without_the_grids() {
+    for (n, m, noise) in [(9, 5, false), (60, 8, true), (150, 20, false)] {
+        // Large bodies, so robots driven at random collide (the collision term counts pairs).
+        let text = scenarios::scenario("shape", n, m, 4, noise).replace("max_accel = 20.0", "max_accel = 20.0\nradius = 7.0");
+        let brute = run_task(&text, QueryMode::Brute, 80);
+        let auto = run_task(&text, QueryMode::Auto, 80);
+        let indexed = run_task(&text, QueryMode::Indexed, 80);
+        let collisions = brute.1.iter().flatten().filter(|r| **r <= -10.0).count();
+        assert!(collisions > 0, "n={n}: no collision penalty in 80 random steps, so the pair count is untested");
+        for (label, other) in [("auto", &auto), ("indexed", &indexed)] {
+            for k in 0..80 {
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert!(bits(&other.0[k]) == bits(&brute.0[k]), "n={n} {label} vs brute: observation differs at step {k}");
+                assert!(bits(&other.1[k]) == bits(&brute.1[k]), "n={n} {label} vs brute: rewards differ at step {k}");
+            }
+        }
+    }
+}

@@ -21,7 +21,9 @@ impl TargetView {
         let k = world.first_present_target()?;
         let truth = world.targets[k];
         let pos = world.est_target_pos[k];
-        let future = world.spec.targets[k].predicted(world.t, horizon) - truth.pos + pos;
+        // With no horizon the prediction is the current true state (computed by the same call).
+        let ahead = if horizon == 0.0 { truth.pos } else { world.spec.targets[k].predicted(world.t, horizon) };
+        let future = ahead - truth.pos + pos;
         Some(Self { index: k, pos, vel: world.est_target_vel[k], acc: truth.acc, future })
     }
 }

@@ -141,6 +141,11 @@ impl Grid {
         }
     }
 
+    /// Queries scan every robot (a small swarm, or a radius the grid cannot use).
+    pub fn is_brute(&self) -> bool {
+        self.brute
+    }
+
     /// The cell of `p`, clamped to the grid. `x as usize` is `floor(x).clamp(0, ..)` for
     /// every x (it truncates, saturates below 0 and maps NaN to 0) without the libm
     /// call `floor` is on baseline x86-64.
