@@ -137,3 +137,21 @@ def test_vector_env_pickles() -> None:
     clone = pickle.loads(pickle.dumps(venv))
     a = np.full(venv.action_space.shape, 0.3, np.float32)
     assert data_equivalence(venv.step(a), clone.step(a), exact=True)
+
+
+def test_returned_observations_are_never_written_again_unless_copy_is_off() -> None:
+    venv = fe.FormationVectorEnv(3, "shape", "acceleration", max_episode_steps=2)
+    zero = np.zeros(venv.action_space.shape, np.float32)
+    first, _ = venv.reset(seed=1)
+    handed = [first, venv.step(zero)[0], venv.step(zero)[0]]  # the second step truncates and autoresets
+    kept = [a.copy() for a in handed]
+    venv.reset(options={"reset_mask": np.array([True, False, True])})
+    handed.append(venv.step(zero)[0])
+    kept.append(handed[-1].copy())
+    venv.step(zero)
+    assert all(np.array_equal(a, b) for a, b in zip(handed, kept))
+    assert len({id(a) for a in handed}) == len(handed)
+    shared = fe.FormationVectorEnv(3, "shape", "acceleration", copy=False)
+    shared.reset(seed=1)
+    a, b = shared.step(zero)[0], shared.step(zero)[0]
+    assert a is b or np.shares_memory(a, b)

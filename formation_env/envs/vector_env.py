@@ -108,18 +108,26 @@ class FormationVectorEnv(VectorEnv):
         mask = np.ones(self.num_envs, np.bool_)
         if options is not None and "reset_mask" in options:
             mask = _check_mask(options["reset_mask"], self.num_envs)
+        if self.copy:
+            # The last step's array was handed out: a partial reset must not write into it.
+            self._obs = self._obs.copy()
+            self._flat = self._obs.reshape(self.num_envs, -1)
         self._batch.reset(self._obs, self._streams(seed, mask), mask if not mask.all() else None)
         self._terminated[mask] = False
         self._truncated[mask] = False
         return (self._flat.copy() if self.copy else self._flat), {}
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        self._batch.step(S.as_array(actions), self.autoreset_mode == AutoresetMode.SAME_STEP, self._obs, self._final_obs,
+        # With `copy`, each step's observations go into a fresh array, which is returned as
+        # is (no second pass over it); nothing writes into an array once returned.
+        obs = np.empty_like(self._obs) if self.copy else self._obs
+        self._batch.step(S.as_array(actions), self.autoreset_mode == AutoresetMode.SAME_STEP, obs, self._final_obs,
                          self._reward, self._agent_reward, self._alive, self._terms, self._terminated, self._truncated,
                          self._success, self._reset)
+        self._obs, self._flat = obs, obs.reshape(self.num_envs, -1)
         infos = self._infos()
         if self.copy:
-            return self._flat.copy(), self._reward.copy(), self._terminated.copy(), self._truncated.copy(), infos
+            return self._flat, self._reward.copy(), self._terminated.copy(), self._truncated.copy(), infos
         return self._flat, self._reward, self._terminated, self._truncated, infos
 
     def _infos(self) -> dict[str, Any]:
