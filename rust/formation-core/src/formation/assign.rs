@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::Vec2;
 
-use super::node_index::NodeIndex;
+use super::node_index::{NodeIndex, scan_from};
 use super::nodes::{NodeShape, predecessor};
 
 /// What Algorithm 3.1 tells a follower to do.
@@ -65,7 +65,7 @@ pub fn active_nodes(
         if !*a {
             continue;
         }
-        *near = nearest_follower_node(index, nodes, *p);
+        *near = if index.scans_all(nodes.len()) { scan_from(nodes, 1, *p) } else { nearest_follower_node(index, nodes, *p) };
         // The nearest of all nodes: node 0 unless another is strictly nearer (ties go to
         // the lower index, as in every query).
         let d0 = (p - q0).norm();

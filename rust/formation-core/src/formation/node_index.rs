@@ -91,6 +91,11 @@ impl NodeIndex {
         build(nodes, &mut self.order, &mut self.axis, &mut self.bounds, 0, n);
     }
 
+    /// Queries scan every one of the `n` nodes in index order (a small formation).
+    pub fn scans_all(&self, n: usize) -> bool {
+        self.brute && !self.on_rays && self.order.len() == n
+    }
+
     /// The node nearest to `p` among those indexed and `allowed`, with its distance.
     pub fn nearest(&self, nodes: &[Vec2], p: Vec2, allowed: impl Fn(usize) -> bool) -> Option<(usize, f64)> {
         if self.on_rays
@@ -132,7 +137,7 @@ impl NodeIndex {
 /// `offer` over `order` (ascending node indices), taking a square root only for a node
 /// nearer in squared distance than the best: a later node never wins a tie, and
 /// sqrt is monotonic, so `d2 >= best d2` cannot win.
-fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+pub(super) fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
     let mut best: Option<(usize, f64)> = None;
     let mut best2 = f64::INFINITY;
     for &j in order {
@@ -143,6 +148,27 @@ fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool
         let d2 = (p - nodes[j]).norm_squared();
         match best {
             // As `offer`: the first allowed node (even at a NaN distance).
+            None => (best, best2) = (Some((j, d2.sqrt())), d2),
+            Some((_, bd)) if d2 < best2 => {
+                let d = d2.sqrt();
+                if d < bd {
+                    (best, best2) = (Some((j, d)), d2);
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    best
+}
+
+/// `scan` over nodes `from..` of a formation indexed in full: the same answer without
+/// the index indirection or a filter.
+pub(super) fn scan_from(nodes: &[Vec2], from: usize, p: Vec2) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    let mut best2 = f64::INFINITY;
+    for (j, q) in nodes.iter().enumerate().skip(from) {
+        let d2 = (p - q).norm_squared();
+        match best {
             None => (best, best2) = (Some((j, d2.sqrt())), d2),
             Some((_, bd)) if d2 < best2 => {
                 let d = d2.sqrt();

@@ -179,13 +179,19 @@ impl World {
     /// be negative there), for a NaN `p` or `r`, or under [`grid::QueryMode::Brute`].
     #[inline]
     pub fn beyond(&self, o: usize, p: Vec2, r: f64) -> bool {
+        grid::query_mode() != grid::QueryMode::Brute && self.beyond_box(o, p, r)
+    }
+
+    /// [`World::beyond`] by the bounding box alone (whatever the query mode).
+    #[inline]
+    fn beyond_box(&self, o: usize, p: Vec2, r: f64) -> bool {
         // An obstacle without a box (added by hand, not refreshed) is never skipped.
         let Some(b) = self.boxes.get(o) else { return false };
         let dx = (b.lo.x - p.x).max(p.x - b.hi.x).max(0.0);
         let dy = (b.lo.y - p.y).max(p.y - b.hi.y).max(0.0);
         let d2 = dx * dx + dy * dy;
         // NaN coordinates give d2 = 0 (`max` drops NaN): not beyond.
-        if d2 == 0.0 || grid::query_mode() == grid::QueryMode::Brute {
+        if d2 == 0.0 {
             return false;
         }
         let reach = r + b.margin + 1e-9 * (p.x.abs() + p.y.abs());
@@ -200,7 +206,9 @@ impl World {
     /// is returned.
     #[inline]
     pub fn obstacles_near(&self, p: Vec2, r: f64) -> impl Iterator<Item = usize> + '_ {
-        (0..self.spec.obstacles.len()).filter(move |&o| !self.beyond(o, p, r))
+        // The query mode is read once per query, not once per obstacle.
+        let skip = grid::query_mode() != grid::QueryMode::Brute;
+        (0..self.spec.obstacles.len()).filter(move |&o| !(skip && self.beyond_box(o, p, r)))
     }
 
     /// Index of the first present target, if any.
