@@ -56,7 +56,11 @@ impl Neighbours {
     pub fn of(&mut self, i: usize) -> &[u32] {
         if self.span[i] == NOT_YET {
             let a = self.items.len() as u32;
-            if self.key_alive[i] {
+            if self.key_alive[i] && self.grid.is_brute() {
+                // A small swarm: scanned in ascending order straight into the lists.
+                let (pos, alive, items) = (&self.key_pos, &self.key_alive, &mut self.items);
+                self.grid.visit(pos, alive, i, self.key_radius[i], |j, _| items.push(j as u32));
+            } else if self.key_alive[i] {
                 self.grid.within(&self.key_pos, &self.key_alive, i, self.key_radius[i], &mut self.scratch);
                 self.items.extend_from_slice(&self.scratch);
             }
