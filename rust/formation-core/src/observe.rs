@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::{Diagnostics, Role};
 use crate::math::Vec2;
 use crate::world::World;
-use crate::world::grid::Grid;
+use crate::world::grid::{BRUTE_FORCE_MAX, Grid};
 
 /// Every entry is clamped to ±this, so the observation space is a finite box.
 pub const OBS_LIMIT: f32 = 1000.0;
@@ -204,8 +204,9 @@ impl Observer {
         // The k smallest (distance², index) pairs do not depend on the visiting order.
         self.best.clear();
         let (best, k) = (&mut self.best, cfg.neighbours);
-        if self.grid.is_brute() {
+        if self.grid.is_brute() && world.n_robots() <= BRUTE_FORCE_MAX {
             // Ascending j: a stable insertion sort by distance² alone breaks ties by index.
+            // (Only for a small swarm: it keeps every candidate, not just the k nearest.)
             let r2 = cfg.sensing_radius * cfg.sensing_radius;
             for (j, (q, a)) in world.est_pos.iter().zip(&world.alive).enumerate() {
                 let d2 = (q - p).norm_squared();
