@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::gains::RobotGains;
 use super::swarm::{Neighbourhood, centroid, first_alive, spacing_error};
 use super::{Diagnostics, GainSet, Law, Role};
 use crate::error::{CoreError, Result};
@@ -70,7 +71,7 @@ impl AdaptiveGains {
 /// The swarm-wide adaptation at the current sensed state: the mean repulsion over all
 /// detected robot–obstacle pairs (4.23), each pair with its robot's own gains, and the
 /// quantities of (4.24)–(4.28) from `g` (radii and k_c are parameters, equal for all).
-pub fn swarm_adaptation(world: &World, gains: &[AdaptiveGains], g: &AdaptiveGains) -> Adaptation {
+pub fn swarm_adaptation(world: &World, gains: RobotGains<'_, AdaptiveGains>, g: &AdaptiveGains) -> Adaptation {
     let (mut sum, mut pairs) = (0.0, 0usize);
     for i in 0..world.n_robots() {
         if !world.alive[i] {
@@ -97,7 +98,7 @@ pub struct AdaptiveLaw {
 
 impl AdaptiveLaw {
     /// Adaptation and neighbour sets for the current estimates, written to `diag`.
-    fn sense(&mut self, world: &World, gains: &[AdaptiveGains], diag: &mut Diagnostics) -> Adaptation {
+    fn sense(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) -> Adaptation {
         let g = first_alive(&world.alive, gains);
         let a = swarm_adaptation(world, gains, &g);
         self.hood.build(&world.est_pos, &world.alive, a.r_alpha);
@@ -116,11 +117,11 @@ impl Law for AdaptiveLaw {
         Ok(Self { reach_tolerance: cfg.options.reach_tolerance, hood: Neighbourhood::with_capacity(world.n_robots()) })
     }
 
-    fn reset(&mut self, world: &World, gains: &[AdaptiveGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) {
         self.update(world, gains, diag);
     }
 
-    fn control(&mut self, world: &World, gains: &[AdaptiveGains], diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         let a = self.sense(world, gains, diag);
         let target = world.first_present_target().map(|k| (world.est_target_pos[k], world.est_target_vel[k], world.targets[k].acc));
         let (p, v) = (&world.est_pos, &world.est_vel);
@@ -154,7 +155,7 @@ impl Law for AdaptiveLaw {
         }
     }
 
-    fn update(&mut self, world: &World, gains: &[AdaptiveGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) {
         let a = self.sense(world, gains, diag);
         for i in 0..world.n_robots() {
             let linked = a.linked && !self.hood.of(i).is_empty();

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::avoid_obstacles::AvoidParams;
+use super::gains::RobotGains;
 use super::node_formation::{FollowerGains, NodeFormation, NodeGains};
 use super::shape::formation_node_gains;
 use super::single::RotationOptions;
@@ -86,16 +87,16 @@ impl Law for CollinearLaw {
         Ok(Self { nodes: NodeFormation::new(cfg, world, 1.0, g.collision_radius), heading })
     }
 
-    fn reset(&mut self, world: &World, gains: &[CollinearGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, CollinearGains>, diag: &mut Diagnostics) {
         self.nodes.reset(world, gains, diag);
     }
 
-    fn control(&mut self, world: &World, gains: &[CollinearGains], diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, world: &World, gains: RobotGains<'_, CollinearGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         let beta = self.heading;
         self.nodes.control(world, gains, diag, u, |g, p, tv| collinear_leader_force(p, tv.pos, g.leader_attraction, g.heading_gain, g.approach_radius, beta));
     }
 
-    fn update(&mut self, world: &World, gains: &[CollinearGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, gains: RobotGains<'_, CollinearGains>, diag: &mut Diagnostics) {
         self.nodes.update(world, gains, diag);
     }
 }

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::adaptive::track_centroid;
 use super::avoid_obstacles::{AvoidParams, avoid_obstacles, obstacle_within};
 use super::escape::EscapeTracker;
+use super::gains::RobotGains;
 use super::single::RotationOptions;
 use super::swarm::{Neighbourhood, first_alive, spacing_error};
 use super::target_view::TargetView;
@@ -100,7 +101,7 @@ impl CooperativeLaw {
     /// summed (or averaged), each computed by robot k from its own sensing as in
     /// chapter 2; fills `goal` with each robot's target attraction (4.31)–(4.32) and
     /// the rotational diagnostics per (robot, obstacle).
-    fn shared_obstacle_term(&mut self, world: &World, gains: &[CooperativeGains], tv: &TargetView, diag: &mut Diagnostics) -> Vec2 {
+    fn shared_obstacle_term(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, tv: &TargetView, diag: &mut Diagnostics) -> Vec2 {
         let m = world.spec.obstacles.len();
         let (mut s, mut alive) = (Vec2::zeros(), 0usize);
         self.own.resize(world.n_robots(), Vec2::zeros());
@@ -170,12 +171,12 @@ impl Law for CooperativeLaw {
         })
     }
 
-    fn reset(&mut self, world: &World, gains: &[CooperativeGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, diag: &mut Diagnostics) {
         self.escape.reset();
         self.update(world, gains, diag);
     }
 
-    fn control(&mut self, world: &World, gains: &[CooperativeGains], diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         let tv = view(world, self.options.horizon);
         let shared = self.shared_obstacle_term(world, gains, &tv, diag);
         self.hood.build(&world.est_pos, &world.alive, first_alive(&world.alive, gains).r_alpha);
@@ -213,7 +214,7 @@ impl Law for CooperativeLaw {
         }
     }
 
-    fn update(&mut self, world: &World, gains: &[CooperativeGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, diag: &mut Diagnostics) {
         let g = first_alive(&world.alive, gains);
         self.hood.build(&world.est_pos, &world.alive, g.r_alpha);
         self.hood.write(diag, |_, _| true);

@@ -4,6 +4,31 @@
 
 use crate::error::{CoreError, Result};
 
+/// Each robot's effective gains, indexed by robot: one row that every robot shares (the
+/// scenario's gains, or them scaled by one set of multipliers) or one row per robot.
+/// Sharing a row keeps a batch task's state small: a step reads it for every robot.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotGains<'a, G> {
+    rows: &'a [G],
+}
+
+impl<'a, G> RobotGains<'a, G> {
+    /// `rows`: one row for all robots, or one per robot.
+    pub fn new(rows: &'a [G]) -> Self {
+        debug_assert!(!rows.is_empty());
+        Self { rows }
+    }
+}
+
+impl<G> std::ops::Index<usize> for RobotGains<'_, G> {
+    type Output = G;
+
+    #[inline]
+    fn index(&self, robot: usize) -> &G {
+        if self.rows.len() == 1 { &self.rows[0] } else { &self.rows[robot] }
+    }
+}
+
 /// Whether a field is a gain (scaled in the `gains` action mode) or a geometric
 /// parameter such as a radius (kept fixed there).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -23,7 +23,7 @@ pub mod target_view;
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 pub use diagnostics::{Diagnostics, Role};
-pub use gains::{GainKind, GainSet};
+pub use gains::{GainKind, GainSet, RobotGains};
 
 use crate::error::{CoreError, Result};
 use crate::math::Vec2;
@@ -38,37 +38,43 @@ pub trait Law: Clone + std::fmt::Debug + Send + Sync + Serialize + DeserializeOw
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self>;
 
     /// Discrete state at t = 0 (e.g. the first leader) and the diagnostics for it.
-    fn reset(&mut self, world: &World, gains: &[Self::Gains], diag: &mut Diagnostics);
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, Self::Gains>, diag: &mut Diagnostics);
 
     /// `u` for every robot (zero for broken ones) from the current state and the sensed
     /// estimates; must not change the law's discrete state.
-    fn control(&mut self, world: &World, gains: &[Self::Gains], diag: &mut Diagnostics, u: &mut [Vec2]);
+    fn control(&mut self, world: &World, gains: RobotGains<'_, Self::Gains>, diag: &mut Diagnostics, u: &mut [Vec2]);
 
     /// After a world step: advance the discrete state and refresh the diagnostics,
     /// including tracking error, formation error and `reached`.
-    fn update(&mut self, world: &World, gains: &[Self::Gains], diag: &mut Diagnostics);
+    fn update(&mut self, world: &World, gains: RobotGains<'_, Self::Gains>, diag: &mut Diagnostics);
 }
 
-/// A law with its gains: the scenario's base gains and the effective gains per robot
-/// (equal to the base unless the `gains` action mode scales them).
+/// A law with its gains: the scenario's base gains and the effective gains, one row for
+/// every robot unless the `gains` action mode scales them per robot (one row each).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct Driven<L: Law> {
     pub law: L,
     pub base: L::Gains,
-    pub eff: Vec<L::Gains>,
+    eff: Vec<L::Gains>,
+    n_robots: usize,
 }
 
 impl<L: Law> Driven<L> {
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         let base = L::Gains::from_table(&cfg.gains, cfg.controller.name())?;
-        Ok(Self { law: L::new(cfg, world)?, base, eff: vec![base; world.n_robots()] })
+        Ok(Self { law: L::new(cfg, world)?, base, eff: vec![base], n_robots: world.n_robots() })
+    }
+
+    /// Robot i's effective gains, for every i.
+    pub fn gains(&self) -> RobotGains<'_, L::Gains> {
+        RobotGains::new(&self.eff)
     }
 
     fn set_multipliers(&mut self, mult: &[f64], per_robot: bool) -> Result<()> {
         let idx = L::Gains::tunable();
         let g = idx.len();
-        let n = self.eff.len();
+        let n = self.n_robots;
         let want = if per_robot { n * g } else { g };
         if mult.len() != want {
             return Err(CoreError::action("gain multipliers", format!("expected {want} values, got {}", mult.len())));
@@ -76,6 +82,8 @@ impl<L: Law> Driven<L> {
         if let Some(bad) = mult.iter().find(|m| !m.is_finite() || **m < 0.0) {
             return Err(CoreError::action("gain multipliers", format!("{bad} is not a finite value >= 0")));
         }
+        // Only resized when switching between shared and per-robot rows (never per step).
+        self.eff.resize(if per_robot { n.max(1) } else { 1 }, self.base);
         for (r, e) in self.eff.iter_mut().enumerate() {
             let row = if per_robot { &mult[r * g..(r + 1) * g] } else { mult };
             *e = self.base;
@@ -87,7 +95,8 @@ impl<L: Law> Driven<L> {
     }
 
     fn clear_multipliers(&mut self) {
-        self.eff.fill(self.base);
+        self.eff.truncate(1);
+        self.eff[0] = self.base;
     }
 }
 
@@ -156,15 +165,15 @@ impl Controller {
     }
 
     pub fn reset(&mut self, world: &World, diag: &mut Diagnostics) {
-        each!(self, d => d.law.reset(world, &d.eff, diag))
+        each!(self, d => d.law.reset(world, RobotGains::new(&d.eff), diag))
     }
 
     pub fn control(&mut self, world: &World, diag: &mut Diagnostics, u: &mut [Vec2]) {
-        each!(self, d => d.law.control(world, &d.eff, diag, u))
+        each!(self, d => d.law.control(world, RobotGains::new(&d.eff), diag, u))
     }
 
     pub fn update(&mut self, world: &World, diag: &mut Diagnostics) {
-        each!(self, d => d.law.update(world, &d.eff, diag))
+        each!(self, d => d.law.update(world, RobotGains::new(&d.eff), diag))
     }
 
     /// Scales the tunable gains: one multiplier per tunable gain, or one row per robot.
@@ -196,5 +205,39 @@ pub fn default_gains(kind: ControllerKind) -> Vec<GainInfo> {
         ControllerKind::Single => gain_table(&<single::SingleLaw as Law>::Gains::default()),
         ControllerKind::Shape => gain_table(&<shape::ShapeLaw as Law>::Gains::default()),
         ControllerKind::Collinear => gain_table(&<collinear::CollinearLaw as Law>::Gains::default()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Sim;
+
+    /// Shared multipliers scale every robot's tunable gains alike, per-robot rows each
+    /// robot's own; parameters (radii) are never scaled, and clearing restores the base.
+    #[test]
+    fn multipliers_scale_every_robot_alike_or_each_robot_by_its_row() {
+        let text = "name = \"g\"\nduration = 10.0\ncontroller = \"shape\"\n[robots]\npositions = [[0.0, 0.0], [50.0, 0.0], [0.0, 50.0]]\n[[targets]]\nstart = [500.0, 0.0]\n";
+        let mut sim = Sim::from_toml(text, None).expect("scenario");
+        let Controller::Shape(d) = &mut sim.controller else { panic!("shape controller") };
+        let tunable = <shape::ShapeLaw as Law>::Gains::tunable();
+        let (g, k) = (tunable.len(), tunable[0]);
+        let param = (0..<shape::ShapeLaw as Law>::Gains::NAMES.len()).find(|i| !tunable.contains(i)).expect("a parameter");
+        let base = d.base;
+        d.set_multipliers(&vec![2.0; g], false).unwrap();
+        for i in 0..3 {
+            assert_eq!(d.gains()[i].get(k), 2.0 * base.get(k));
+            assert_eq!(d.gains()[i].get(param), base.get(param));
+        }
+        let rows: Vec<f64> = (0..3).flat_map(|r| vec![r as f64 + 0.5; g]).collect();
+        d.set_multipliers(&rows, true).unwrap();
+        for i in 0..3 {
+            assert_eq!(d.gains()[i].get(k), (i as f64 + 0.5) * base.get(k));
+        }
+        assert!(d.set_multipliers(&rows[..g], true).is_err(), "per-robot rows need one row per robot");
+        d.clear_multipliers();
+        for i in 0..3 {
+            assert_eq!(d.gains()[i].get(k), base.get(k));
+        }
     }
 }

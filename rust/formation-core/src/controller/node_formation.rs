@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::avoid_obstacles::{AvoidParams, avoid_obstacles_turning, obstacle_within};
 use super::escape::EscapeTracker;
+use super::gains::RobotGains;
 use super::single::RotationOptions;
 use super::target_view::TargetView;
 use super::{Diagnostics, Role};
@@ -165,7 +166,7 @@ impl NodeFormation {
         self.current
     }
 
-    pub fn reset<G: NodeGains>(&mut self, world: &World, gains: &[G], diag: &mut Diagnostics) {
+    pub fn reset<G: NodeGains>(&mut self, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics) {
         self.escape.reset();
         self.walled.fill(false);
         self.deposed_at.fill(f64::NEG_INFINITY);
@@ -179,12 +180,12 @@ impl NodeFormation {
         self.refresh(world, gains, diag, false);
     }
 
-    pub fn update<G: NodeGains>(&mut self, world: &World, gains: &[G], diag: &mut Diagnostics) {
+    pub fn update<G: NodeGains>(&mut self, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics) {
         self.refresh(world, gains, diag, true);
     }
 
     /// Leader hand-over, nodes, goals, escapes and errors at the current state.
-    fn refresh<G: NodeGains>(&mut self, world: &World, gains: &[G], diag: &mut Diagnostics, advance: bool) {
+    fn refresh<G: NodeGains>(&mut self, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics, advance: bool) {
         let n = world.n_robots();
         let Some(tv) = TargetView::first(world, 0.0) else {
             self.no_target(world, diag);
@@ -428,7 +429,7 @@ impl NodeFormation {
     pub fn control<G: NodeGains>(
         &mut self,
         world: &World,
-        gains: &[G],
+        gains: RobotGains<'_, G>,
         diag: &mut Diagnostics,
         u: &mut [Vec2],
         leader_force: impl Fn(&G, Vec2, &TargetView) -> Vec2,

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::gains::RobotGains;
 use super::{Diagnostics, Law, Role};
 use crate::error::Result;
 use crate::gains;
@@ -27,15 +28,15 @@ impl Law for ZeroLaw {
         Ok(Self { reach_tolerance: cfg.options.reach_tolerance })
     }
 
-    fn reset(&mut self, world: &World, g: &[NoGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, g: RobotGains<'_, NoGains>, diag: &mut Diagnostics) {
         self.update(world, g, diag);
     }
 
-    fn control(&mut self, _world: &World, _g: &[NoGains], _diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, _world: &World, _g: RobotGains<'_, NoGains>, _diag: &mut Diagnostics, u: &mut [Vec2]) {
         u.fill(Vec2::zeros());
     }
 
-    fn update(&mut self, world: &World, _g: &[NoGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, _g: RobotGains<'_, NoGains>, diag: &mut Diagnostics) {
         let c = centroid(world);
         diag.tracking_point = c;
         for (r, a) in diag.role.iter_mut().zip(&world.alive) {

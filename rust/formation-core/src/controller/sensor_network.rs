@@ -7,6 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::gains::RobotGains;
 use super::swarm::{Neighbourhood, centroid, first_alive, spacing_error};
 use super::{Diagnostics, GainSet, Law, Role};
 use crate::error::{CoreError, Result};
@@ -104,13 +105,13 @@ impl Law for SensorNetworkLaw {
         })
     }
 
-    fn reset(&mut self, world: &World, gains: &[SensorNetworkGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, SensorNetworkGains>, diag: &mut Diagnostics) {
         self.groups.clear();
         self.member.fill(false);
         self.update(world, gains, diag);
     }
 
-    fn control(&mut self, world: &World, gains: &[SensorNetworkGains], _diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, world: &World, gains: RobotGains<'_, SensorNetworkGains>, _diag: &mut Diagnostics, u: &mut [Vec2]) {
         let (p, v) = (&world.est_pos, &world.est_vel);
         let group = &self.groups.group;
         for i in 0..world.n_robots() {
@@ -157,7 +158,7 @@ impl Law for SensorNetworkLaw {
         }
     }
 
-    fn update(&mut self, world: &World, gains: &[SensorNetworkGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, gains: RobotGains<'_, SensorNetworkGains>, diag: &mut Diagnostics) {
         let g0 = first_alive(&world.alive, gains);
         self.present.clear();
         self.present.extend(world.targets.iter().map(|t| t.present));

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::avoid_obstacles::AvoidParams;
+use super::gains::RobotGains;
 use super::node_formation::{FollowerGains, NodeFormation, NodeGains};
 use super::single::RotationOptions;
 use super::{Diagnostics, GainSet, Law};
@@ -131,11 +132,11 @@ impl Law for ShapeLaw {
         Ok(Self { nodes: NodeFormation::new(cfg, world, g.angle_scale, g.collision_radius) })
     }
 
-    fn reset(&mut self, world: &World, gains: &[ShapeGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, ShapeGains>, diag: &mut Diagnostics) {
         self.nodes.reset(world, gains, diag);
     }
 
-    fn control(&mut self, world: &World, gains: &[ShapeGains], diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, world: &World, gains: RobotGains<'_, ShapeGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         self.nodes.control(world, gains, diag, u, |g, p, tv| {
             // (3.45) with k_l1^t = k_l1d^t + ε3 |v_t|.
             let k_l1 = g.leader_attraction + g.target_speed_gain * tv.vel.norm();
@@ -143,7 +144,7 @@ impl Law for ShapeLaw {
         });
     }
 
-    fn update(&mut self, world: &World, gains: &[ShapeGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, gains: RobotGains<'_, ShapeGains>, diag: &mut Diagnostics) {
         self.nodes.update(world, gains, diag);
     }
 }

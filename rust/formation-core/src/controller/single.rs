@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::avoid_obstacles::{AvoidParams, avoid_obstacles_turning, obstacle_within};
 use super::escape::{EscapeTracker, TRAP_RANGE, TrapParams};
+use super::gains::RobotGains;
 use super::target_view::TargetView;
 use super::{Diagnostics, Law, Role};
 use crate::error::Result;
@@ -110,12 +111,12 @@ impl Law for SingleLaw {
         Ok(Self { options: RotationOptions::from_config(cfg), reach_tolerance: cfg.options.reach_tolerance, escape: EscapeTracker::new(world.n_robots()) })
     }
 
-    fn reset(&mut self, world: &World, gains: &[SingleGains], diag: &mut Diagnostics) {
+    fn reset(&mut self, world: &World, gains: RobotGains<'_, SingleGains>, diag: &mut Diagnostics) {
         self.escape.reset();
         self.update(world, gains, diag);
     }
 
-    fn control(&mut self, world: &World, gains: &[SingleGains], diag: &mut Diagnostics, u: &mut [Vec2]) {
+    fn control(&mut self, world: &World, gains: RobotGains<'_, SingleGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         let m = world.spec.obstacles.len();
         let Some(tv) = TargetView::first(world, self.options.horizon) else {
             u.fill(Vec2::zeros());
@@ -141,7 +142,7 @@ impl Law for SingleLaw {
         }
     }
 
-    fn update(&mut self, world: &World, gains: &[SingleGains], diag: &mut Diagnostics) {
+    fn update(&mut self, world: &World, gains: RobotGains<'_, SingleGains>, diag: &mut Diagnostics) {
         if let Some(tv) = TargetView::first(world, self.options.horizon) {
             for i in (0..world.n_robots()).filter(|&i| world.alive[i]) {
                 let p = world.est_pos[i];

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Diagnostics;
+use super::gains::RobotGains;
 use crate::math::Vec2;
 use crate::world::grid::Grid;
 
@@ -75,7 +76,7 @@ impl Neighbourhood {
 
 /// The gains of the first alive robot (robot 0 when none is alive): the source of the
 /// swarm-wide parameters (radii), which the `gains` action mode never scales.
-pub fn first_alive<G: Copy>(alive: &[bool], gains: &[G]) -> G {
+pub fn first_alive<G: Copy>(alive: &[bool], gains: RobotGains<'_, G>) -> G {
     gains[alive.iter().position(|a| *a).unwrap_or(0)]
 }
 
