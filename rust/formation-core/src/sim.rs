@@ -117,14 +117,15 @@ impl Sim {
 
     /// Advances one `dt`. Invalid actions are rejected before anything changes.
     pub fn step(&mut self, action: Action) -> Result<()> {
+        // The world steps under the given or computed `u` directly; `self.u` holds only a sum.
         match action {
             Action::Avf => {
                 self.avf();
-                self.u.copy_from_slice(&self.u_avf);
+                self.world.step(&self.u_avf);
             }
             Action::Accel(a) => {
                 self.check("action", a)?;
-                self.u.copy_from_slice(a);
+                self.world.step(a);
             }
             Action::Residual(a) => {
                 self.check("action", a)?;
@@ -132,9 +133,9 @@ impl Sim {
                 for i in 0..self.u.len() {
                     self.u[i] = self.u_avf[i] + a[i];
                 }
+                self.world.step(&self.u);
             }
         }
-        self.world.step(&self.u);
         self.controller.update(&self.world, &mut self.diag);
         if self.record_metrics {
             self.metrics.record(&self.world, &self.diag);
