@@ -57,6 +57,8 @@ pub struct Driven<L: Law> {
     pub law: L,
     pub base: L::Gains,
     eff: Vec<L::Gains>,
+    /// 0 in a snapshot from before shared rows, whose `eff` has one row per robot.
+    #[serde(default)]
     n_robots: usize,
 }
 
@@ -74,7 +76,7 @@ impl<L: Law> Driven<L> {
     fn set_multipliers(&mut self, mult: &[f64], per_robot: bool) -> Result<()> {
         let idx = L::Gains::tunable();
         let g = idx.len();
-        let n = self.n_robots;
+        let n = if self.n_robots > 0 { self.n_robots } else { self.eff.len() };
         let want = if per_robot { n * g } else { g };
         if mult.len() != want {
             return Err(CoreError::action("gain multipliers", format!("expected {want} values, got {}", mult.len())));
