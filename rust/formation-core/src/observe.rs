@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::{Diagnostics, Role};
 use crate::math::Vec2;
 use crate::world::World;
-use crate::world::grid::{BRUTE_FORCE_MAX, Grid};
+use crate::world::grid::Grid;
 
 /// Every entry is clamped to ±this, so the observation space is a finite box.
 pub const OBS_LIMIT: f32 = 1000.0;
@@ -118,18 +118,6 @@ fn insert_nearest(best: &mut Vec<(f64, u32)>, cap: usize, key: f64, idx: u32) {
     best[k] = e;
 }
 
-/// Inserts `(key, idx)` into ascending `best` after every entry with a key ≤ `key`.
-#[inline]
-fn sorted_insert(best: &mut Vec<(f64, u32)>, key: f64, idx: u32) {
-    best.push((key, idx));
-    let mut k = best.len() - 1;
-    while k > 0 && key < best[k - 1].0 {
-        best[k] = best[k - 1];
-        k -= 1;
-    }
-    best[k] = (key, idx);
-}
-
 /// The target robot `i` pursues: its group's target if present, else the first present one.
 pub fn target_of(world: &World, diag: &Diagnostics, i: usize) -> Option<usize> {
     let g = diag.group.get(i).copied().unwrap_or(-1);
@@ -204,17 +192,15 @@ impl Observer {
         // The k smallest (distance², index) pairs do not depend on the visiting order.
         self.best.clear();
         let (best, k) = (&mut self.best, cfg.neighbours);
-        if self.grid.is_brute() && world.n_robots() <= BRUTE_FORCE_MAX {
-            // Ascending j: a stable insertion sort by distance² alone breaks ties by index.
-            // (Only for a small swarm: it keeps every candidate, not just the k nearest.)
+        if self.grid.is_brute() {
+            // A direct scan without the visitor closure (the same candidates).
             let r2 = cfg.sensing_radius * cfg.sensing_radius;
             for (j, (q, a)) in world.est_pos.iter().zip(&world.alive).enumerate() {
                 let d2 = (q - p).norm_squared();
                 if j != i && *a && d2 <= r2 {
-                    sorted_insert(best, d2, j as u32);
+                    insert_nearest(best, k, d2, j as u32);
                 }
             }
-            best.truncate(k);
         } else {
             self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| insert_nearest(best, k, d2, j as u32));
         }

@@ -137,37 +137,24 @@ impl NodeIndex {
 /// `offer` over `order` (ascending node indices), taking a square root only for a node
 /// nearer in squared distance than the best: a later node never wins a tie, and
 /// sqrt is monotonic, so `d2 >= best d2` cannot win.
-pub(super) fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
-    let mut best: Option<(usize, f64)> = None;
-    let mut best2 = f64::INFINITY;
-    for &j in order {
-        let j = j as usize;
-        if !allowed(j) {
-            continue;
-        }
-        let d2 = (p - nodes[j]).norm_squared();
-        match best {
-            // As `offer`: the first allowed node (even at a NaN distance).
-            None => (best, best2) = (Some((j, d2.sqrt())), d2),
-            Some((_, bd)) if d2 < best2 => {
-                let d = d2.sqrt();
-                if d < bd {
-                    (best, best2) = (Some((j, d)), d2);
-                }
-            }
-            Some(_) => {}
-        }
-    }
-    best
+fn scan(nodes: &[Vec2], order: &[u32], p: Vec2, allowed: &impl Fn(usize) -> bool) -> Option<(usize, f64)> {
+    nearest_of(nodes, order.iter().map(|&j| j as usize).filter(|&j| allowed(j)), p)
 }
 
-/// `scan` over nodes `from..` of a formation indexed in full: the same answer without
-/// the index indirection or a filter.
+/// `scan` over nodes `from..` of a formation indexed in full, without the index
+/// indirection or a filter.
 pub(super) fn scan_from(nodes: &[Vec2], from: usize, p: Vec2) -> Option<(usize, f64)> {
+    nearest_of(nodes, from..nodes.len(), p)
+}
+
+/// The nearest of the nodes `js` (ascending) to `p`, as `offer` keeps it: the first one
+/// even at a NaN distance, then only a strictly nearer one.
+#[inline]
+fn nearest_of(nodes: &[Vec2], js: impl Iterator<Item = usize>, p: Vec2) -> Option<(usize, f64)> {
     let mut best: Option<(usize, f64)> = None;
     let mut best2 = f64::INFINITY;
-    for (j, q) in nodes.iter().enumerate().skip(from) {
-        let d2 = (p - q).norm_squared();
+    for j in js {
+        let d2 = (p - nodes[j]).norm_squared();
         match best {
             None => (best, best2) = (Some((j, d2.sqrt())), d2),
             Some((_, bd)) if d2 < best2 => {
