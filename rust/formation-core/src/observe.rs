@@ -29,6 +29,8 @@
 //! slots are zero with mask 0. A broken robot's row is all zeros. Entries are clamped to
 //! ±`OBS_LIMIT`.
 
+use std::cell::RefCell;
+
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Diagnostics, Role};
@@ -86,10 +88,15 @@ impl ObsConfig {
 }
 
 /// Reusable scratch space for building observations.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default)]
 pub struct Observer {
     grid: Grid,
     best: Vec<(f64, u32)>,
+}
+
+thread_local! {
+    /// One per thread, not per task: a batch's tasks share buffers that stay in cache.
+    static OBSERVER: RefCell<Observer> = RefCell::default();
 }
 
 /// `(key, index)` order: by key, ties by index (keys are never NaN here).
@@ -137,6 +144,11 @@ fn leader_of(diag: &Diagnostics, i: usize) -> i32 {
 }
 
 impl Observer {
+    /// Runs `f` with this thread's observer.
+    pub fn with<R>(f: impl FnOnce(&mut Observer) -> R) -> R {
+        OBSERVER.with_borrow_mut(f)
+    }
+
     /// Writes the N × D observation matrix into `out` (row-major). `u_avf` is read only
     /// when `cfg.include_avf`; `time_frac` is the elapsed fraction of the scenario duration.
     pub fn observe(&mut self, cfg: &ObsConfig, world: &World, diag: &Diagnostics, u_avf: &[Vec2], time_frac: f64, out: &mut [f32]) {

@@ -14,6 +14,8 @@
 //! individual terms; the single-agent reward is the team terms plus the mean of the
 //! individual terms over the robots alive at the start of the step.
 
+use std::cell::RefCell;
+
 use serde::{Deserialize, Serialize};
 
 use crate::controller::Diagnostics;
@@ -73,10 +75,19 @@ pub struct Rewards {
     pub individual: Vec<[f64; N_INDIVIDUAL]>,
     /// Mean of the individual terms over the robots alive at the start of the step.
     pub individual_mean: [f64; N_INDIVIDUAL],
+}
+
+/// `compute`'s buffers, rebuilt on every call: per thread, not per task, so that a
+/// batch's tasks share buffers that stay in cache.
+#[derive(Default)]
+struct ContactScratch {
     grid: Grid,
-    /// Per robot: alive robots closer than the contact distance (scratch).
-    #[serde(default)]
+    /// Per robot: alive robots closer than the contact distance.
     hits: Vec<u32>,
+}
+
+thread_local! {
+    static CONTACTS: RefCell<ContactScratch> = RefCell::default();
 }
 
 impl Rewards {
@@ -102,12 +113,16 @@ impl Rewards {
 
     /// Computes the terms after a step; `counted` marks the robots alive before it.
     pub fn compute(&mut self, cfg: &RewardConfig, world: &World, diag: &Diagnostics, counted: &[bool]) {
+        CONTACTS.with_borrow_mut(|s| self.compute_in(s, cfg, world, diag, counted));
+    }
+
+    fn compute_in(&mut self, s: &mut ContactScratch, cfg: &RewardConfig, world: &World, diag: &Diagnostics, counted: &[bool]) {
         let capped = |e: f64| if e.is_finite() { (e / cfg.length_scale).clamp(0.0, ERROR_CAP) } else { 0.0 };
         self.team = [-cfg.tracking * capped(diag.tracking_error), -cfg.formation * capped(diag.formation_error)];
         let r = world.spec.robot_radius;
         let contact = 2.0 * r;
         let inv_a2 = 1.0 / (world.spec.limits.max_accel * world.spec.limits.max_accel);
-        self.count_contacts(world, contact, counted);
+        count_contacts(s, world, contact, counted);
         let mut sum = [0.0; N_INDIVIDUAL];
         let mut count = 0usize;
         for i in 0..world.n_robots() {
@@ -115,7 +130,7 @@ impl Rewards {
                 self.individual[i] = [0.0; N_INDIVIDUAL];
                 continue;
             }
-            let hits = if world.alive[i] { self.hits[i] } else { 0 };
+            let hits = if world.alive[i] { s.hits[i] } else { 0 };
             let mut near_obstacles = 0.0;
             // Obstacles farther than radius + margin add exactly +0 (bounding test).
             for o in world.obstacles_near(world.pos[i], r + cfg.safety_margin) {
@@ -133,38 +148,38 @@ impl Rewards {
         let c = count.max(1) as f64;
         self.individual_mean = [sum[0] / c, sum[1] / c, sum[2] / c];
     }
+}
 
-    /// `hits[i]`: alive robots j ≠ i with |p_j − p_i| < `contact`, for the alive robots
-    /// in `counted`. A small swarm tests each pair once (|p_j − p_i|² is the same bits
-    /// either way round); a large one queries the grid per robot.
-    fn count_contacts(&mut self, world: &World, contact: f64, counted: &[bool]) {
-        let (pos, alive, n) = (&world.pos, &world.alive, world.n_robots());
-        self.hits.clear();
-        self.hits.resize(n, 0);
-        if !(contact > 0.0) {
-            return;
-        }
-        let r2 = contact * contact;
-        let touching = |d2: f64| d2 <= r2 && sqrt_below(d2, contact);
-        if use_brute(n, BRUTE_FORCE_MAX) {
-            for i in 0..n {
-                if !alive[i] {
-                    continue;
-                }
-                for j in i + 1..n {
-                    if alive[j] && touching((pos[j] - pos[i]).norm_squared()) {
-                        self.hits[i] += 1;
-                        self.hits[j] += 1;
-                    }
+/// `hits[i]`: alive robots j ≠ i with |p_j − p_i| < `contact`, for the alive robots
+/// in `counted`. A small swarm tests each pair once (|p_j − p_i|² is the same bits
+/// either way round); a large one queries the grid per robot.
+fn count_contacts(s: &mut ContactScratch, world: &World, contact: f64, counted: &[bool]) {
+    let (pos, alive, n) = (&world.pos, &world.alive, world.n_robots());
+    s.hits.clear();
+    s.hits.resize(n, 0);
+    if !(contact > 0.0) {
+        return;
+    }
+    let r2 = contact * contact;
+    let touching = |d2: f64| d2 <= r2 && sqrt_below(d2, contact);
+    if use_brute(n, BRUTE_FORCE_MAX) {
+        for i in 0..n {
+            if !alive[i] {
+                continue;
+            }
+            for j in i + 1..n {
+                if alive[j] && touching((pos[j] - pos[i]).norm_squared()) {
+                    s.hits[i] += 1;
+                    s.hits[j] += 1;
                 }
             }
-            return;
         }
-        self.grid.rebuild(pos, alive, contact);
-        for i in (0..n).filter(|&i| counted[i] && alive[i]) {
-            let mut h = 0;
-            self.grid.visit(pos, alive, i, contact, |_, d2| h += touching(d2) as u32);
-            self.hits[i] = h;
-        }
+        return;
+    }
+    s.grid.rebuild(pos, alive, contact);
+    for i in (0..n).filter(|&i| counted[i] && alive[i]) {
+        let mut h = 0;
+        s.grid.visit(pos, alive, i, contact, |_, d2| h += touching(d2) as u32);
+        s.hits[i] = h;
     }
 }

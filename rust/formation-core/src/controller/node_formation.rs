@@ -5,6 +5,8 @@
 //! The same code runs on the sensed estimates, which makes it the noisy variant
 //! (3.32), (3.53) when the scenario has noise.
 
+use std::cell::RefCell;
+
 use serde::{Deserialize, Serialize};
 
 use super::avoid_obstacles::{AvoidParams, avoid_obstacles_turning, obstacle_within};
@@ -84,31 +86,40 @@ pub struct NodeFormation {
     prev_vel: Vec<Vec2>,
     prev_key: Option<(usize, usize, bool)>,
     goals: Vec<Goal>,
-    blocked: Vec<bool>,
     /// When each robot last lost the leadership for being hindered (−∞: never).
     deposed_at: Vec<f64>,
-    /// Robots that may not take the leadership now (hindered or recently deposed).
-    bar: Vec<bool>,
     escape: EscapeTracker,
     /// The robot's escape began walled off by robots (case 4, no obstacle in range).
     #[serde(default)]
     walled: Vec<bool>,
-    /// Each robot's neighbours within its r_r, shared by `refresh` and `control`.
-    #[serde(default)]
+}
+
+/// What `refresh` and `control` rebuild from nothing on every call. It lives per
+/// thread, not per task: the tasks of a batch then share buffers that stay in cache,
+/// where each task's own copies cost it a dozen cache misses a step.
+#[derive(Default)]
+struct Scratch {
+    /// Each robot's neighbours within its r_r (kept from `refresh` to `control` while
+    /// the state is the same, see `Neighbours::update`).
     neighbours: Neighbours,
-    /// The nodes left free once every holder has moved up (`assign::settled_free_nodes`).
-    #[serde(default)]
-    settled: Vec<bool>,
+    /// Robots with an obstacle within r_β.
+    blocked: Vec<bool>,
+    /// Robots that may not take the leadership now (hindered or recently deposed).
+    bar: Vec<bool>,
     index: NodeIndex,
     /// Each robot's nearest node other than node 0 (`assign::active_nodes`).
-    #[serde(default)]
     nearest: Vec<Option<(usize, f64)>>,
+    /// The nodes left free once every holder has moved up (`assign::settled_free_nodes`).
+    settled: Vec<bool>,
     /// The free nodes of case 4 (Algorithm 3.1).
     free: NodeIndex,
     /// Per node on the circle: the claims of `assign::claim_nodes`, then the scratch space
     /// of `assign::spread_case_4`.
-    #[serde(default)]
     claim: Vec<u32>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::default();
 }
 
 impl NodeFormation {
@@ -134,17 +145,9 @@ impl NodeFormation {
             prev_vel: Vec::with_capacity(n),
             prev_key: None,
             goals: vec![Goal::None; n],
-            blocked: vec![false; n],
             deposed_at: vec![f64::NEG_INFINITY; n],
-            bar: vec![false; n],
             escape: EscapeTracker::new(n),
             walled: vec![false; n],
-            neighbours: Neighbours::default(),
-            settled: Vec::with_capacity(n),
-            index: NodeIndex::default(),
-            nearest: Vec::with_capacity(n),
-            free: NodeIndex::default(),
-            claim: Vec::with_capacity(n),
         }
     }
 
@@ -186,14 +189,20 @@ impl NodeFormation {
 
     /// Leader hand-over, nodes, goals, escapes and errors at the current state.
     fn refresh<G: NodeGains>(&mut self, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics, advance: bool) {
+        SCRATCH.with_borrow_mut(|s| self.refresh_in(s, world, gains, diag, advance));
+    }
+
+    fn refresh_in<G: NodeGains>(&mut self, s: &mut Scratch, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics, advance: bool) {
         let n = world.n_robots();
         let Some(tv) = TargetView::first(world, 0.0) else {
             self.no_target(world, diag);
             return;
         };
         let tv_future = TargetView::first(world, self.options.horizon).expect("present");
+        s.blocked.clear();
+        s.blocked.resize(n, false);
         for i in 0..n {
-            self.blocked[i] = world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].obstacle_range());
+            s.blocked[i] = world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].obstacle_range());
         }
         if advance {
             let (hindered, e) = match self.leader.leader {
@@ -206,7 +215,7 @@ impl NodeFormation {
                         self.leader.hindered(
                             error,
                             tv.pos,
-                            self.blocked[l] && !(self.escape.escaping(l) && self.leader.held_target().is_some()),
+                            s.blocked[l] && !(self.escape.escaping(l) && self.leader.held_target().is_some()),
                             world.t,
                             &self.stall,
                         ),
@@ -217,10 +226,12 @@ impl NodeFormation {
             };
             // [choice] a leader deposed for being hindered is not re-elected within
             // `stall_window` seconds, so the role does not bounce at an obstacle.
+            s.bar.clear();
+            s.bar.resize(n, false);
             for i in 0..n {
-                self.bar[i] = self.blocked[i] || world.t - self.deposed_at[i] < self.stall.window;
+                s.bar[i] = s.blocked[i] || world.t - self.deposed_at[i] < self.stall.window;
             }
-            if let Some(old) = self.leader.hand_over(&world.est_pos, &world.alive, &self.bar, tv.pos, hindered, e, world.t) {
+            if let Some(old) = self.leader.hand_over(&world.est_pos, &world.alive, &s.bar, tv.pos, hindered, e, world.t) {
                 self.escape.clear(old, world.t);
                 if hindered {
                     self.deposed_at[old] = world.t;
@@ -234,20 +245,21 @@ impl NodeFormation {
         self.place_nodes(world, &gains[l], &tv, l, diag);
         let fg = gains[l].follower();
         let shape = self.current.expect("placed");
-        self.index.rebuild_for_shape(shape, &diag.nodes, |_| true);
-        active_nodes(&self.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active, &mut self.nearest);
-        settled_free_nodes(shape, &diag.node_active, &mut self.settled);
+        s.index.rebuild_for_shape(shape, &diag.nodes, |_| true);
+        active_nodes(&s.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active, &mut s.nearest);
+        settled_free_nodes(shape, &diag.node_active, &mut s.settled);
         // On the circle the held nodes are a closed wall round the target (its centre), and
         // the formation is at rest about its goal: two robots that contend for one node there
         // stay put for good, so one of them is sent on (`assign::claim_nodes`, `spread_case_4`).
         let ring = matches!(shape, NodeShape::Circle { .. });
         let contend = ring && !self.literal_circle;
         if contend {
-            self.claim.resize(diag.nodes.len(), UNCLAIMED);
-            claim_nodes(&self.nearest, l, fg.collision_radius, &mut self.claim);
+            s.claim.clear();
+            s.claim.resize(diag.nodes.len(), UNCLAIMED);
+            claim_nodes(&s.nearest, l, fg.collision_radius, &mut s.claim);
         }
-        free_index(shape, &diag.nodes, &diag.node_active, &self.settled, &mut self.free);
-        self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
+        free_index(shape, &diag.nodes, &diag.node_active, &s.settled, &mut s.free);
+        s.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
         let mut err_sum = 0.0;
         let mut err_n = 0usize;
         let centre = diag.nodes.iter().fold(Vec2::zeros(), |a, q| a + q) / diag.nodes.len().max(1) as f64;
@@ -257,12 +269,12 @@ impl NodeFormation {
                 Goal::None
             } else {
                 let fg = gains[i].follower();
-                let contest = contend.then_some(Contest { claim: &self.claim, r_r: fg.collision_radius });
-                goal(shape, self.nearest[i], &self.free, &diag.nodes, &diag.node_active, &world.est_pos, i, fg.active_radius, contest)
+                let contest = contend.then_some(Contest { claim: &s.claim, r_r: fg.collision_radius });
+                goal(shape, s.nearest[i], &s.free, &diag.nodes, &diag.node_active, &world.est_pos, i, fg.active_radius, contest)
             };
         }
         if contend {
-            spread_case_4(&mut self.goals, &world.est_pos, &diag.nodes, &self.free, &mut self.claim);
+            spread_case_4(&mut self.goals, &world.est_pos, &diag.nodes, &s.free, &mut s.claim);
         }
         for i in 0..n {
             let g = self.goals[i];
@@ -285,7 +297,7 @@ impl NodeFormation {
                 // wall off is stuck as behind an obstacle: it escapes round them.
                 let p = world.est_pos[i];
                 let blocker = if matches!(g, Goal::PullFree(_)) {
-                    self.neighbours
+                    s.neighbours
                         .of(i)
                         .iter()
                         .map(|&k| k as usize)
@@ -294,8 +306,8 @@ impl NodeFormation {
                 } else {
                     None
                 };
-                let near = self.blocked[i] || blocker.is_some();
-                let c = match blocker.filter(|_| !self.blocked[i]) {
+                let near = s.blocked[i] || blocker.is_some();
+                let c = match blocker.filter(|_| !s.blocked[i]) {
                     // Round a blocking robot on the side where the node lies; [choice] on
                     // the circle, in the sense that takes the robot round the centre the
                     // short way to its node (the near robot's side may be the long way).
@@ -313,14 +325,14 @@ impl NodeFormation {
                 // robot within r_r lies towards its node: under noise a few metres of
                 // progress come and go within a second, and the ring is longer than that.
                 // An obstacle in range makes it an obstacle escape (the Bug2 leave rule).
-                if self.blocked[i] {
+                if s.blocked[i] {
                     self.walled[i] = false;
                 }
                 if self.walled[i] && self.escape.escaping(i) && !matches!(g, Goal::PullFree(_)) {
                     self.escape.clear(i, world.t);
                 }
                 if self.walled[i] && self.escape.escaping(i) {
-                    let ahead = self
+                    let ahead = s
                         .neighbours
                         .of(i)
                         .iter()
@@ -329,7 +341,7 @@ impl NodeFormation {
                     let e = if blocker.is_some() && ahead { f64::INFINITY } else { e };
                     self.escape.observe_toward(i, world.t, e, world.est_vel[i].norm(), near, &self.options.trap, c);
                 } else {
-                    let walled = ring && blocker.is_some() && !self.blocked[i];
+                    let walled = ring && blocker.is_some() && !s.blocked[i];
                     self.escape.observe_goal(i, world.t, diag.nodes[j], |q| (p - q).norm(), world.est_vel[i].norm(), near, &self.options.trap, c);
                     self.walled[i] = walled && self.escape.escaping(i);
                 }
@@ -338,7 +350,7 @@ impl NodeFormation {
         if advance {
             let (p, r) = (world.est_pos[l], gains[l].goal_distance());
             let c = direction_by_rule(self.options.rule, p, tv_future.pos, tv_future.future);
-            self.escape.observe_goal(l, world.t, tv.pos, |q| ((p - q).norm() - r).abs(), world.est_vel[l].norm(), self.blocked[l], &self.options.trap, c);
+            self.escape.observe_goal(l, world.t, tv.pos, |q| ((p - q).norm() - r).abs(), world.est_vel[l].norm(), s.blocked[l], &self.options.trap, c);
         }
         diag.leader = l as i32;
         diag.tracking_point = world.pos[l];
@@ -434,6 +446,18 @@ impl NodeFormation {
         u: &mut [Vec2],
         leader_force: impl Fn(&G, Vec2, &TargetView) -> Vec2,
     ) {
+        SCRATCH.with_borrow_mut(|s| self.control_in(&mut s.neighbours, world, gains, diag, u, leader_force));
+    }
+
+    fn control_in<G: NodeGains>(
+        &mut self,
+        neighbours: &mut Neighbours,
+        world: &World,
+        gains: RobotGains<'_, G>,
+        diag: &mut Diagnostics,
+        u: &mut [Vec2],
+        leader_force: impl Fn(&G, Vec2, &TargetView) -> Vec2,
+    ) {
         let n = world.n_robots();
         let m = world.spec.obstacles.len();
         let leader = self.leader.leader.filter(|&l| world.alive[l]);
@@ -442,7 +466,7 @@ impl NodeFormation {
             return;
         };
         let l = leader.expect("checked");
-        self.neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
+        neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
         for i in 0..n {
             if !world.alive[i] {
                 u[i] = Vec2::zeros();
@@ -482,7 +506,7 @@ impl NodeFormation {
             let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
             let mut uk = Vec2::zeros();
             let mut closest: Option<(f64, Vec2, Vec2)> = None;
-            for &k in self.neighbours.of(i) {
+            for &k in neighbours.of(i) {
                 let k = k as usize;
                 let q = world.est_pos[k];
                 // Robots on top of each other separate along a fixed, index-ordered axis.

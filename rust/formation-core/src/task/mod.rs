@@ -62,7 +62,6 @@ pub struct Task {
     pub last: StepResult,
     pub trail: Trail,
     seeds: ChaCha8Rng,
-    observer: Observer,
     needs_reset: bool,
     limit: u64,
     u: Vec<Vec2>,
@@ -104,7 +103,6 @@ impl Task {
             last: StepResult::default(),
             trail,
             seeds: ChaCha8Rng::seed_from_u64(0),
-            observer: Observer::default(),
             needs_reset: true,
             limit: 0,
             u: vec![Vec2::zeros(); n],
@@ -260,7 +258,7 @@ impl Task {
             let a = self.sim.avf();
             self.u.copy_from_slice(a);
         }
-        self.observer.observe(&cfg, &self.sim.world, &self.sim.diag, &self.u, tf, out);
+        Observer::with(|o| o.observe(&cfg, &self.sim.world, &self.sim.diag, &self.u, tf, out));
     }
 
     pub fn state(&self, out: &mut [f32]) {
