@@ -9,7 +9,7 @@
 use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
-use crate::task::{Task, TaskConfig};
+use crate::task::{Task, TaskConfig, action};
 
 /// Per-step output buffers for B tasks of N robots with D-dimensional observations.
 pub struct BatchOut<'a> {
@@ -154,8 +154,16 @@ impl Batch {
         if actions.len() != a * b {
             return Err(CoreError::action("actions", format!("expected {} values ({b} envs × {a}), got {}", a * b, actions.len())));
         }
-        // Checked in parallel; only a failure scans in order for the first bad env.
-        let ok = self.tasks.par_iter().zip(actions.par_chunks(a.max(1))).with_min_len(MIN_PER_THREAD).all(|(t, act)| t.check(act).is_ok());
+        // Checked in parallel; only a failure scans in order for the first bad env. Every
+        // task has the first one's action shape, so the check reads no more of a task
+        // than its episode flags.
+        let (rows, cols) = self.task0().action_shape();
+        let ok = self
+            .tasks
+            .par_iter()
+            .zip(actions.par_chunks(a.max(1)))
+            .with_min_len(MIN_PER_THREAD)
+            .all(|(t, act)| t.check_state().is_ok() && action::check(act, rows, cols).is_ok());
         if !ok {
             for (i, (t, act)) in self.tasks.iter().zip(actions.chunks(a.max(1))).enumerate() {
                 t.check(act).map_err(|e| with_env(e, i))?;

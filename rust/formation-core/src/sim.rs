@@ -104,6 +104,11 @@ impl Sim {
         &self.u_avf
     }
 
+    /// The `u` of the last [`Sim::avf`] call (read-only; current until the next step).
+    pub fn last_avf(&self) -> &[Vec2] {
+        &self.u_avf
+    }
+
     fn check(&self, argument: &str, a: &[Vec2]) -> Result<()> {
         let n = self.n_robots();
         if a.len() != n {

@@ -9,6 +9,8 @@
 pub mod action;
 pub mod trail;
 
+use std::cell::RefCell;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -64,10 +66,23 @@ pub struct Task {
     seeds: ChaCha8Rng,
     needs_reset: bool,
     limit: u64,
-    u: Vec<Vec2>,
-    mult: Vec<f64>,
-    counted: Vec<bool>,
     n_gains: usize,
+}
+
+/// A step's buffers, rebuilt on every step: per thread, not per task, so that a batch's
+/// tasks share buffers that stay in cache.
+#[derive(Default)]
+struct StepScratch {
+    /// The accelerations the action asks for.
+    u: Vec<Vec2>,
+    /// The gain multipliers of the `gains` mode.
+    mult: Vec<f64>,
+    /// Robots alive before the step (the ones the rewards count).
+    counted: Vec<bool>,
+}
+
+thread_local! {
+    static STEP: RefCell<StepScratch> = RefCell::default();
 }
 
 fn scenario_of(source: &Source, seed: u64) -> Result<ScenarioConfig> {
@@ -105,9 +120,6 @@ impl Task {
             seeds: ChaCha8Rng::seed_from_u64(0),
             needs_reset: true,
             limit: 0,
-            u: vec![Vec2::zeros(); n],
-            mult: Vec::new(),
-            counted: vec![false; n],
             n_gains,
             sim,
         };
@@ -193,6 +205,13 @@ impl Task {
 
     /// Checks an action (flat, row-major) without changing anything.
     pub fn check(&self, a: &[f32]) -> Result<()> {
+        self.check_state()?;
+        let (r, c) = self.action_shape();
+        action::check(a, r, c)
+    }
+
+    /// The episode can take a step (it was reset and has not ended).
+    pub fn check_state(&self) -> Result<()> {
         if self.needs_reset {
             return Err(CoreError::State("step() before reset(): call reset() first".into()));
         }
@@ -200,8 +219,7 @@ impl Task {
             let why = if self.last.terminated { "terminated" } else { "truncated" };
             return Err(CoreError::State(format!("step() after the episode {why}: call reset() first")));
         }
-        let (r, c) = self.action_shape();
-        action::check(a, r, c)
+        Ok(())
     }
 
     /// One step under action `a`; invalid actions change nothing.
@@ -213,34 +231,41 @@ impl Task {
     /// `step` for an action `check` has accepted in this state.
     pub(crate) fn step_checked(&mut self, a: &[f32]) -> Result<StepResult> {
         debug_assert!(self.check(a).is_ok());
+        STEP.with_borrow_mut(|s| self.step_in(s, a))
+    }
+
+    fn step_in(&mut self, s: &mut StepScratch, a: &[f32]) -> Result<StepResult> {
         let max_accel = self.sim.world.spec.limits.max_accel;
-        self.counted.copy_from_slice(&self.sim.world.alive);
+        let n = self.n_robots();
+        s.counted.clear();
+        s.counted.extend_from_slice(&self.sim.world.alive);
+        s.u.resize(n, Vec2::zeros());
         match self.cfg.action.mode {
             ActionMode::Acceleration => {
-                for (i, u) in self.u.iter_mut().enumerate() {
+                for (i, u) in s.u.iter_mut().enumerate() {
                     *u = Vec2::new(action::clip(a[2 * i]), action::clip(a[2 * i + 1])) * max_accel;
                 }
-                self.sim.step(Action::Accel(&self.u))?;
+                self.sim.step(Action::Accel(&s.u))?;
             }
             ActionMode::Residual => {
-                let s = self.cfg.action.residual_scale * max_accel;
-                for (i, u) in self.u.iter_mut().enumerate() {
-                    *u = Vec2::new(action::clip(a[2 * i]), action::clip(a[2 * i + 1])) * s;
+                let scale = self.cfg.action.residual_scale * max_accel;
+                for (i, u) in s.u.iter_mut().enumerate() {
+                    *u = Vec2::new(action::clip(a[2 * i]), action::clip(a[2 * i + 1])) * scale;
                 }
-                self.sim.step(Action::Residual(&self.u))?;
+                self.sim.step(Action::Residual(&s.u))?;
             }
             ActionMode::Gains => {
                 let ln_r = self.cfg.action.gain_range.ln();
-                self.mult.clear();
-                self.mult.extend(a.iter().map(|x| (action::clip(*x) * ln_r).exp()));
+                s.mult.clear();
+                s.mult.extend(a.iter().map(|x| (action::clip(*x) * ln_r).exp()));
                 let sim = &mut self.sim;
-                sim.controller.set_gain_multipliers(&self.mult, self.cfg.action.per_robot_gains)?;
+                sim.controller.set_gain_multipliers(&s.mult, self.cfg.action.per_robot_gains)?;
                 // The controller's u under the new gains (bypasses the cached one).
-                sim.controller.control(&sim.world, &mut sim.diag, &mut self.u);
-                sim.step(Action::Accel(&self.u))?;
+                sim.controller.control(&sim.world, &mut sim.diag, &mut s.u);
+                sim.step(Action::Accel(&s.u))?;
             }
         }
-        self.rewards.compute(&self.cfg.reward, &self.sim.world, &self.sim.diag, &self.counted);
+        self.rewards.compute(&self.cfg.reward, &self.sim.world, &self.sim.diag, &s.counted);
         let success = self.sim.diag.reached;
         let stop = self.cfg.terminate_on_success.unwrap_or(self.sim.config.options.stop_on_success);
         let terminated = (stop && success) || self.sim.world.n_alive() == 0;
@@ -254,11 +279,13 @@ impl Task {
     pub fn observe(&mut self, out: &mut [f32]) {
         let tf = self.time_frac();
         let cfg = self.cfg.obs;
-        if cfg.include_avf {
-            let a = self.sim.avf();
-            self.u.copy_from_slice(a);
-        }
-        Observer::with(|o| o.observe(&cfg, &self.sim.world, &self.sim.diag, &self.u, tf, out));
+        let u_avf = if cfg.include_avf {
+            self.sim.avf();
+            self.sim.last_avf()
+        } else {
+            &[]
+        };
+        Observer::with(|o| o.observe(&cfg, &self.sim.world, &self.sim.diag, u_avf, tf, out));
     }
 
     pub fn state(&self, out: &mut [f32]) {
