@@ -91,7 +91,7 @@ impl ObsConfig {
 #[derive(Clone, Debug, Default)]
 pub struct Observer {
     grid: Grid,
-    best: Vec<(f64, u32)>,
+    best: Nearest,
 }
 
 thread_local! {
@@ -99,30 +99,58 @@ thread_local! {
     static OBSERVER: RefCell<Observer> = RefCell::default();
 }
 
+/// The most neighbours or obstacle points a row holds (`ObsConfig` validation).
+pub const MAX_SLOTS: usize = 64;
+
 /// `(key, index)` order: by key, ties by index (keys are never NaN here).
 #[inline]
 fn before(a: (f64, u32), b: (f64, u32)) -> bool {
     a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
-/// Keeps the `cap` smallest `(key, index)` pairs in `best`, ascending (ties by index),
-/// by insertion from the end: `cap` is small and most candidates are rejected at once.
-#[inline]
-fn insert_nearest(best: &mut Vec<(f64, u32)>, cap: usize, key: f64, idx: u32) {
-    let e = (key, idx);
-    if cap == 0 || (best.len() == cap && !before(e, best[cap - 1])) {
-        return;
+/// The `cap` smallest `(key, index)` pairs offered, ascending (ties by index), kept by
+/// insertion from the end: `cap` is small and most candidates are rejected at once. A
+/// fixed array, so an insertion is a few compares with no growth check.
+#[derive(Clone, Debug)]
+struct Nearest {
+    items: [(f64, u32); MAX_SLOTS],
+    len: usize,
+    cap: usize,
+}
+
+impl Default for Nearest {
+    fn default() -> Self {
+        Self { items: [(0.0, 0); MAX_SLOTS], len: 0, cap: 0 }
     }
-    if best.len() == cap {
-        best.pop();
+}
+
+impl Nearest {
+    /// Empties the list and keeps at most `cap` (≤ `MAX_SLOTS`) pairs from now on.
+    fn clear(&mut self, cap: usize) {
+        self.len = 0;
+        self.cap = cap.min(MAX_SLOTS);
     }
-    best.push(e);
-    let mut k = best.len() - 1;
-    while k > 0 && before(e, best[k - 1]) {
-        best[k] = best[k - 1];
-        k -= 1;
+
+    #[inline(always)]
+    fn insert(&mut self, key: f64, idx: u32) {
+        let (e, cap) = ((key, idx), self.cap);
+        if self.len == cap && (cap == 0 || !before(e, self.items[cap - 1])) {
+            return;
+        }
+        if self.len < cap {
+            self.len += 1;
+        }
+        let mut k = self.len - 1;
+        while k > 0 && before(e, self.items[k - 1]) {
+            self.items[k] = self.items[k - 1];
+            k -= 1;
+        }
+        self.items[k] = e;
     }
-    best[k] = e;
+
+    fn as_slice(&self) -> &[(f64, u32)] {
+        &self.items[..self.len]
+    }
 }
 
 /// The target robot `i` pursues: its group's target if present, else the first present one.
@@ -202,35 +230,35 @@ impl Observer {
 
         // k nearest neighbours within the sensing radius (by distance, then index).
         // The k smallest (distance², index) pairs do not depend on the visiting order.
-        self.best.clear();
-        let (best, k) = (&mut self.best, cfg.neighbours);
+        let best = &mut self.best;
+        best.clear(cfg.neighbours);
         if self.grid.is_brute() {
             // A direct scan without the visitor closure (the same candidates).
             let r2 = cfg.sensing_radius * cfg.sensing_radius;
             for (j, (q, a)) in world.est_pos.iter().zip(&world.alive).enumerate() {
                 let d2 = (q - p).norm_squared();
                 if j != i && *a && d2 <= r2 {
-                    insert_nearest(best, k, d2, j as u32);
+                    best.insert(d2, j as u32);
                 }
             }
         } else {
-            self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| insert_nearest(best, k, d2, j as u32));
+            self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
         }
-        for (slot, &(_, j)) in slots.chunks_exact_mut(NEIGHBOUR_DIM).zip(&self.best) {
+        for (slot, &(_, j)) in slots.chunks_exact_mut(NEIGHBOUR_DIM).zip(best.as_slice()) {
             let ([x, y], [vx, vy]) = (pair(world.est_pos[j as usize] - p, inv_l), pair(world.est_vel[j as usize] - v, inv_v));
             slot.copy_from_slice(&[x, y, vx, vy, 1.0]);
         }
 
         // m nearest obstacle primitives within range, by clearance.
-        self.best.clear();
+        best.clear(cfg.obstacles);
         for o in world.obstacles_near(p, cfg.obstacle_radius) {
             let c = world.contact(o, p);
             if c.clearance <= cfg.obstacle_radius {
-                insert_nearest(&mut self.best, cfg.obstacles, c.clearance, o as u32);
+                best.insert(c.clearance, o as u32);
             }
         }
         let (_, slots) = slots.split_at_mut(NEIGHBOUR_DIM * cfg.neighbours);
-        for (slot, &(_, o)) in slots.chunks_exact_mut(OBSTACLE_DIM).zip(&self.best) {
+        for (slot, &(_, o)) in slots.chunks_exact_mut(OBSTACLE_DIM).zip(best.as_slice()) {
             let [x, y] = pair(world.contact(o as usize, p).point - p, inv_l);
             slot.copy_from_slice(&[x, y, 1.0]);
         }
@@ -281,21 +309,23 @@ mod tests {
 
     #[test]
     fn nearest_keeps_smallest_in_order() {
-        let mut b = Vec::new();
+        let mut b = Nearest::default();
+        b.clear(3);
         for (k, i) in [(5.0, 0), (1.0, 1), (3.0, 2), (1.0, 3), (0.5, 4)] {
-            insert_nearest(&mut b, 3, k, i);
+            b.insert(k, i);
         }
-        assert_eq!(b, vec![(0.5, 4), (1.0, 1), (1.0, 3)]);
-        let mut z = Vec::new();
-        insert_nearest(&mut z, 0, 1.0, 0);
-        assert!(z.is_empty());
+        assert_eq!(b.as_slice(), [(0.5, 4), (1.0, 1), (1.0, 3)]);
+        b.clear(0);
+        b.insert(1.0, 0);
+        assert!(b.as_slice().is_empty());
     }
 
     #[test]
     fn nearest_equals_sort_and_truncate() {
         let mut x = 0x9E37_79B9_7F4A_7C15u64;
-        for cap in [1, 2, 6, 17] {
-            for len in [0, 1, 5, 40] {
+        let mut b = Nearest::default();
+        for cap in [1, 2, 6, 17, MAX_SLOTS] {
+            for len in [0, 1, 5, 40, 100] {
                 // Few distinct keys, so ties are common.
                 let items: Vec<(f64, u32)> = (0..len)
                     .map(|i| {
@@ -305,14 +335,14 @@ mod tests {
                         ((x % 7) as f64 * 0.5, i)
                     })
                     .collect();
-                let mut b = Vec::new();
+                b.clear(cap);
                 for &(k, i) in items.iter().rev() {
-                    insert_nearest(&mut b, cap, k, i);
+                    b.insert(k, i);
                 }
                 let mut want = items.clone();
                 want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 want.truncate(cap);
-                assert_eq!(b, want, "cap {cap} len {len}");
+                assert_eq!(b.as_slice(), want, "cap {cap} len {len}");
             }
         }
     }

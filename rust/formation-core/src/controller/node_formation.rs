@@ -83,7 +83,6 @@ pub struct NodeFormation {
     /// Last well-defined heading n(p_t ← p_l), kept while the leader sits on the target.
     heading: Vec2,
     current: Option<NodeShape>,
-    prev_vel: Vec<Vec2>,
     prev_key: Option<(usize, usize, bool)>,
     goals: Vec<Goal>,
     /// When each robot last lost the leadership for being hindered (−∞: never).
@@ -116,6 +115,8 @@ struct Scratch {
     /// Per node on the circle: the claims of `assign::claim_nodes`, then the scratch space
     /// of `assign::spread_case_4`.
     claim: Vec<u32>,
+    /// The node velocities being computed (`place_nodes`).
+    node_vel: Vec<Vec2>,
 }
 
 thread_local! {
@@ -142,7 +143,6 @@ impl NodeFormation {
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
             current: None,
-            prev_vel: Vec::with_capacity(n),
             prev_key: None,
             goals: vec![Goal::None; n],
             deposed_at: vec![f64::NEG_INFINITY; n],
@@ -242,7 +242,7 @@ impl NodeFormation {
             self.no_target(world, diag);
             return;
         };
-        self.place_nodes(world, &gains[l], &tv, l, diag);
+        self.place_nodes(world, &gains[l], &tv, l, diag, &mut s.node_vel);
         let fg = gains[l].follower();
         let shape = self.current.expect("placed");
         s.index.rebuild_for_shape(shape, &diag.nodes, |_| true);
@@ -378,7 +378,8 @@ impl NodeFormation {
     }
 
     /// §3.3 with leader `l`: one node per alive robot, node 0 at the leader.
-    fn place_nodes<G: NodeGains>(&mut self, world: &World, g: &G, tv: &TargetView, l: usize, diag: &mut Diagnostics) {
+    /// `vel` is scratch space for the new node velocities.
+    fn place_nodes<G: NodeGains>(&mut self, world: &World, g: &G, tv: &TargetView, l: usize, diag: &mut Diagnostics, vel: &mut Vec<Vec2>) {
         let (p_l, v_l) = (world.est_pos[l], world.est_vel[l]);
         // [choice] the heading is held while the leader is within one spacing of the
         // target (the collinear leader settles on it, where n(p_t ← p_l) is undefined).
@@ -409,25 +410,27 @@ impl NodeFormation {
         };
         self.current = Some(shape);
         diag.nodes.resize(n, Vec2::zeros());
-        diag.node_vel.resize(n, Vec2::zeros());
         diag.node_acc.resize(n, Vec2::zeros());
         place(shape, p_l, tv.pos, e, self.spacing, &mut diag.nodes);
         let turning = (p_l - tv.pos).norm() > self.spacing;
-        velocities(shape, p_l, v_l, tv.pos, tv.vel, e, self.spacing, rate, turning, &mut diag.node_vel);
-        // [choice] node accelerations by finite differences of the node velocities,
-        // restarted whenever the nodes change meaning (new leader, count or shape).
+        vel.clear();
+        vel.resize(n, Vec2::zeros());
+        velocities(shape, p_l, v_l, tv.pos, tv.vel, e, self.spacing, rate, turning, vel);
+        // [choice] node accelerations by finite differences of the node velocities (the
+        // last ones are still in `diag.node_vel`), restarted whenever the nodes change
+        // meaning (new leader, count or shape).
         let key = (l, n, circle);
-        if self.prev_key == Some(key) && self.prev_vel.len() == n {
+        if self.prev_key == Some(key) && diag.node_vel.len() == n {
             let dt = world.spec.dt;
             for j in 0..n {
-                diag.node_acc[j] = (diag.node_vel[j] - self.prev_vel[j]) / dt;
+                diag.node_acc[j] = (vel[j] - diag.node_vel[j]) / dt;
             }
         } else {
             diag.node_acc.fill(Vec2::zeros());
         }
         self.prev_key = Some(key);
-        self.prev_vel.clear();
-        self.prev_vel.extend_from_slice(&diag.node_vel);
+        diag.node_vel.clear();
+        diag.node_vel.extend_from_slice(vel);
     }
 
     /// Table 2.1 for follower i heading to node j: B = q_j, C = q_j + v_j Δt (the

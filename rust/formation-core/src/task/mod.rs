@@ -20,7 +20,7 @@ use trail::Trail;
 
 use crate::error::{CoreError, Result};
 use crate::math::{Vec2, clamp_norm};
-use crate::observe::{ObsConfig, Observer, global_state};
+use crate::observe::{MAX_SLOTS, ObsConfig, Observer, global_state};
 use crate::reward::{RewardConfig, Rewards};
 use crate::scenario::ScenarioConfig;
 use crate::scenario::random::{Family, Split};
@@ -320,11 +320,11 @@ fn validate_obs(o: &ObsConfig) -> Result<()> {
     if !(o.position_scale.is_finite() && o.position_scale > 0.0) {
         return Err(CoreError::bad_value("position_scale", o.position_scale, "must be a finite number > 0"));
     }
-    if o.neighbours > 64 {
-        return Err(CoreError::bad_value("neighbours", o.neighbours, "must be in 0..=64"));
+    if o.neighbours > MAX_SLOTS {
+        return Err(CoreError::bad_value("neighbours", o.neighbours, format!("must be in 0..={MAX_SLOTS}")));
     }
-    if o.obstacles > 64 {
-        return Err(CoreError::bad_value("obstacles", o.obstacles, "must be in 0..=64"));
+    if o.obstacles > MAX_SLOTS {
+        return Err(CoreError::bad_value("obstacles", o.obstacles, format!("must be in 0..={MAX_SLOTS}")));
     }
     Ok(())
 }
