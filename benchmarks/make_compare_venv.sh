@@ -20,5 +20,7 @@ cmp=benchmarks/.venv-compare
 # editable formation_env install) are processed too.
 echo "import site; site.addsitedir('$(cd "$site" && pwd)')" > "$("$cmp/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/_project_venv.pth"
 "$cmp/bin/python" -m pip install -q --upgrade pip
-"$cmp/bin/python" -m pip install mpe2 vmas
+# Pinned: mpe2 1.2 renamed simple_spread_v3 (the issue's MPE2 row) to simple_spread_v4;
+# vmas at the version the README's table was measured with.
+"$cmp/bin/python" -m pip install "mpe2==1.1.1" "vmas==1.5.2"
 "$cmp/bin/python" -c "import mpe2, vmas, formation_env; print('mpe2', mpe2.__file__); print('vmas', vmas.__file__); print('formation_env', formation_env.__file__)"
