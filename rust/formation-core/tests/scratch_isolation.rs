@@ -32,7 +32,7 @@ fn action(len: usize, k: usize, i: usize) -> Vec<f32> {
 /// Each task's observations, rewards and reset points over `steps` steps.
 fn run(tasks: &mut [Task], steps: usize, interleaved: bool) -> Vec<Vec<(Vec<u32>, u64)>> {
     let mut out = vec![Vec::new(); tasks.len()];
-    let mut one = |t: &mut Task, i: usize, k: usize, out: &mut Vec<(Vec<u32>, u64)>| {
+    let one = |t: &mut Task, i: usize, k: usize, out: &mut Vec<(Vec<u32>, u64)>| {
         let (r, c) = t.action_shape();
         let s = t.step(&action(r * c, k, i)).unwrap();
         if s.terminated || s.truncated {
