@@ -95,7 +95,7 @@ pub struct NodeFormation {
 
 /// What `refresh` and `control` rebuild from nothing on every call. It lives per
 /// thread, not per task: the tasks of a batch then share buffers that stay in cache,
-/// where each task's own copies cost it a dozen cache misses a step.
+/// where each task's own copies missed the cache on every step.
 #[derive(Default)]
 struct Scratch {
     /// Each robot's neighbours within its r_r (kept from `refresh` to `control` while
