@@ -25,6 +25,10 @@ use formation_core::scenario::parse;
 use formation_core::task::{ActionConfig, ActionMode, Source, TaskConfig};
 use formation_core::{Action, Sim};
 
+/// The Python extension's allocator, so the batch rows measure what its users get.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 const SIZES: [usize; 5] = [9, 30, 100, 1000, 10_000];
 
 fn sim(controller: &str, n: usize, m: usize, noise: bool) -> Sim {

@@ -92,6 +92,11 @@ impl ObsConfig {
 pub struct Observer {
     grid: Grid,
     best: Nearest,
+    /// A direct scan's candidates, ascending by index: squared distance and index.
+    cand_d2: Vec<f64>,
+    cand: Vec<u32>,
+    /// Each obstacle's closest point to the robot being observed (candidates only).
+    points: Vec<Vec2>,
 }
 
 thread_local! {
@@ -101,6 +106,10 @@ thread_local! {
 
 /// The most neighbours or obstacle points a row holds (`ObsConfig` validation).
 pub const MAX_SLOTS: usize = 64;
+
+/// Above this many candidates [`Nearest::select`] inserts them one by one (ranking
+/// compares every pair).
+const RANK_MAX: usize = 24;
 
 /// `(key, index)` order: by key, ties by index (keys are never NaN here).
 #[inline]
@@ -148,6 +157,32 @@ impl Nearest {
         self.items[k] = e;
     }
 
+    /// Keeps the `cap` smallest of `keys` (indices `idx`, ascending), as that many
+    /// [`Nearest::insert`] calls in order would. A short list is ranked by counting,
+    /// without the data-dependent branches of insertion.
+    fn select(&mut self, keys: &[f64], idx: &[u32]) {
+        let m = keys.len();
+        if m > RANK_MAX {
+            for (&k, &j) in keys.iter().zip(idx) {
+                self.insert(k, j);
+            }
+            return;
+        }
+        // Rank of c: the keys before it, ties going to the lower index (earlier in `idx`).
+        let mut slot = [0u32; RANK_MAX + 1];
+        for c in 0..m {
+            let kc = keys[c];
+            let lower = keys[..c].iter().map(|&k| (k <= kc) as usize).sum::<usize>();
+            let higher = keys[c + 1..].iter().map(|&k| (k < kc) as usize).sum::<usize>();
+            // Ranks past the cap land in the spare last slot.
+            slot[(lower + higher).min(self.cap).min(RANK_MAX)] = c as u32;
+        }
+        self.len = m.min(self.cap);
+        for (item, &c) in self.items.iter_mut().zip(&slot[..self.len]) {
+            *item = (keys[c as usize], idx[c as usize]);
+        }
+    }
+
     fn as_slice(&self) -> &[(f64, u32)] {
         &self.items[..self.len]
     }
@@ -184,6 +219,12 @@ impl Observer {
         let n = world.n_robots();
         debug_assert_eq!(out.len(), n * d);
         self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
+        self.points.clear();
+        self.points.resize(world.spec.obstacles.len(), Vec2::zeros());
+        if self.cand.len() < n {
+            self.cand_d2.resize(n, 0.0);
+            self.cand.resize(n, 0);
+        }
         for i in 0..n {
             self.observe_robot(cfg, world, diag, u_avf, time_frac, i, &mut out[i * d..(i + 1) * d]);
         }
@@ -233,14 +274,19 @@ impl Observer {
         let best = &mut self.best;
         best.clear(cfg.neighbours);
         if self.grid.is_brute() {
-            // A direct scan without the visitor closure (the same candidates).
+            // A direct scan without the visitor closure (the same candidates), kept
+            // without a branch on the distance: where the scan's order is random, one
+            // costs a misprediction per robot.
             let r2 = cfg.sensing_radius * cfg.sensing_radius;
+            let (d2s, idx) = (&mut self.cand_d2[..], &mut self.cand[..]);
+            let mut m = 0;
             for (j, (q, a)) in world.est_pos.iter().zip(&world.alive).enumerate() {
                 let d2 = (q - p).norm_squared();
-                if j != i && *a && d2 <= r2 {
-                    best.insert(d2, j as u32);
-                }
+                d2s[m] = d2;
+                idx[m] = j as u32;
+                m += (j != i && *a && d2 <= r2) as usize;
             }
+            best.select(&d2s[..m], &idx[..m]);
         } else {
             self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
         }
@@ -255,11 +301,12 @@ impl Observer {
             let c = world.contact(o, p);
             if c.clearance <= cfg.obstacle_radius {
                 best.insert(c.clearance, o as u32);
+                self.points[o] = c.point;
             }
         }
         let (_, slots) = slots.split_at_mut(NEIGHBOUR_DIM * cfg.neighbours);
         for (slot, &(_, o)) in slots.chunks_exact_mut(OBSTACLE_DIM).zip(best.as_slice()) {
-            let [x, y] = pair(world.contact(o as usize, p).point - p, inv_l);
+            let [x, y] = pair(self.points[o as usize] - p, inv_l);
             slot.copy_from_slice(&[x, y, 1.0]);
         }
         if cfg.include_avf {
@@ -325,14 +372,14 @@ mod tests {
         let mut x = 0x9E37_79B9_7F4A_7C15u64;
         let mut b = Nearest::default();
         for cap in [1, 2, 6, 17, MAX_SLOTS] {
-            for len in [0, 1, 5, 40, 100] {
+            for len in [0, 1, 5, 9, RANK_MAX, RANK_MAX + 1, 40, 100] {
                 // Few distinct keys, so ties are common.
                 let items: Vec<(f64, u32)> = (0..len)
                     .map(|i| {
                         x ^= x << 13;
                         x ^= x >> 7;
                         x ^= x << 17;
-                        ((x % 7) as f64 * 0.5, i)
+                        ((x % 7) as f64 * 0.5, i as u32)
                     })
                     .collect();
                 b.clear(cap);
@@ -343,6 +390,11 @@ mod tests {
                 want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 want.truncate(cap);
                 assert_eq!(b.as_slice(), want, "cap {cap} len {len}");
+                // Ranked (up to RANK_MAX candidates) or inserted, from an ascending scan.
+                let (keys, idx): (Vec<f64>, Vec<u32>) = items.iter().copied().unzip();
+                b.clear(cap);
+                b.select(&keys, &idx);
+                assert_eq!(b.as_slice(), want, "select: cap {cap} len {len}");
             }
         }
     }

@@ -12,6 +12,12 @@ mod task_spec;
 
 use pyo3::prelude::*;
 
+/// mimalloc for every Rust allocation of the extension: a batch of thousands of tasks
+/// then sits in huge pages, packed, and steps some 20 % faster than on glibc malloc
+/// (README, Performance).
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The native module `formation_env._core`.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -37,6 +37,13 @@ impl Sensor {
     /// Writes `est = truth + noise` for positions and velocities of equal-length slices.
     pub fn sense(&mut self, pos: &[Vec2], vel: &[Vec2], est_pos: &mut [Vec2], est_vel: &mut [Vec2]) {
         let NoiseParams { position_std: sp, velocity_std: sv } = self.params;
+        if sp <= 0.0 && sv <= 0.0 {
+            // No draws (as `gaussian2` decides): the same sums (`+ 0` turns -0 into +0) without a call per robot.
+            for (e, p) in est_pos.iter_mut().zip(pos).chain(est_vel.iter_mut().zip(vel)) {
+                *e = p + Vec2::zeros();
+            }
+            return;
+        }
         for i in 0..pos.len() {
             est_pos[i] = pos[i] + self.gaussian2(sp);
             est_vel[i] = vel[i] + self.gaussian2(sv);
