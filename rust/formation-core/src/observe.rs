@@ -107,10 +107,6 @@ thread_local! {
 /// The most neighbours or obstacle points a row holds (`ObsConfig` validation).
 pub const MAX_SLOTS: usize = 64;
 
-/// Above this many candidates [`Nearest::select`] inserts them one by one (ranking
-/// compares every pair).
-const RANK_MAX: usize = 24;
-
 /// `(key, index)` order: by key, ties by index (keys are never NaN here).
 #[inline]
 fn before(a: (f64, u32), b: (f64, u32)) -> bool {
@@ -155,32 +151,6 @@ impl Nearest {
             k -= 1;
         }
         self.items[k] = e;
-    }
-
-    /// Keeps the `cap` smallest of `keys` (indices `idx`, ascending), as that many
-    /// [`Nearest::insert`] calls in order would. A short list is ranked by counting,
-    /// without the data-dependent branches of insertion.
-    fn select(&mut self, keys: &[f64], idx: &[u32]) {
-        let m = keys.len();
-        if m > RANK_MAX {
-            for (&k, &j) in keys.iter().zip(idx) {
-                self.insert(k, j);
-            }
-            return;
-        }
-        // Rank of c: the keys before it, ties going to the lower index (earlier in `idx`).
-        let mut slot = [0u32; RANK_MAX + 1];
-        for c in 0..m {
-            let kc = keys[c];
-            let lower = keys[..c].iter().map(|&k| (k <= kc) as usize).sum::<usize>();
-            let higher = keys[c + 1..].iter().map(|&k| (k < kc) as usize).sum::<usize>();
-            // Ranks past the cap land in the spare last slot.
-            slot[(lower + higher).min(self.cap).min(RANK_MAX)] = c as u32;
-        }
-        self.len = m.min(self.cap);
-        for (item, &c) in self.items.iter_mut().zip(&slot[..self.len]) {
-            *item = (keys[c as usize], idx[c as usize]);
-        }
     }
 
     fn as_slice(&self) -> &[(f64, u32)] {
@@ -274,9 +244,8 @@ impl Observer {
         let best = &mut self.best;
         best.clear(cfg.neighbours);
         if self.grid.is_brute() {
-            // A direct scan without the visitor closure (the same candidates), kept
-            // without a branch on the distance: where the scan's order is random, one
-            // costs a misprediction per robot.
+            // A direct scan without the visitor closure (the same candidates), gathered
+            // without a branch on the distance test, whose outcome is random.
             let r2 = cfg.sensing_radius * cfg.sensing_radius;
             let (d2s, idx) = (&mut self.cand_d2[..], &mut self.cand[..]);
             let mut m = 0;
@@ -286,7 +255,9 @@ impl Observer {
                 idx[m] = j as u32;
                 m += (j != i && *a && d2 <= r2) as usize;
             }
-            best.select(&d2s[..m], &idx[..m]);
+            for (&d2, &j) in d2s[..m].iter().zip(&idx[..m]) {
+                best.insert(d2, j);
+            }
         } else {
             self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
         }
@@ -372,14 +343,14 @@ mod tests {
         let mut x = 0x9E37_79B9_7F4A_7C15u64;
         let mut b = Nearest::default();
         for cap in [1, 2, 6, 17, MAX_SLOTS] {
-            for len in [0, 1, 5, 9, RANK_MAX, RANK_MAX + 1, 40, 100] {
+            for len in [0, 1, 5, 40, 100] {
                 // Few distinct keys, so ties are common.
                 let items: Vec<(f64, u32)> = (0..len)
                     .map(|i| {
                         x ^= x << 13;
                         x ^= x >> 7;
                         x ^= x << 17;
-                        ((x % 7) as f64 * 0.5, i as u32)
+                        ((x % 7) as f64 * 0.5, i)
                     })
                     .collect();
                 b.clear(cap);
@@ -390,11 +361,6 @@ mod tests {
                 want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 want.truncate(cap);
                 assert_eq!(b.as_slice(), want, "cap {cap} len {len}");
-                // Ranked (up to RANK_MAX candidates) or inserted, from an ascending scan.
-                let (keys, idx): (Vec<f64>, Vec<u32>) = items.iter().copied().unzip();
-                b.clear(cap);
-                b.select(&keys, &idx);
-                assert_eq!(b.as_slice(), want, "select: cap {cap} len {len}");
             }
         }
     }

@@ -113,6 +113,7 @@ impl World {
         self.sensor.reseed(sub_seed(seed, 2));
         self.target_sensor.reseed(sub_seed(seed, 3));
         self.apply_breaks();
+        self.refresh_obstacles();
         self.refresh();
         Ok(())
     }
@@ -147,7 +148,7 @@ impl World {
 
     /// Target states and obstacle boxes at the current time, and the sensed estimates.
     fn refresh(&mut self) {
-        self.refresh_obstacles();
+        self.refresh_moving_obstacles();
         for (s, tg) in self.targets.iter_mut().zip(&self.spec.targets) {
             *s = tg.state(self.t);
         }
@@ -165,12 +166,27 @@ impl World {
         self.spec.obstacles[o].contact(p, self.t)
     }
 
-    /// Recomputes the obstacle boxes at the current time (done every step; call it
-    /// after changing `spec.obstacles` or `t` by hand).
+    /// Recomputes the obstacle boxes at the current time (done on reset, and for the
+    /// moving obstacles every step; call it after changing `spec.obstacles` or `t` by hand).
     pub fn refresh_obstacles(&mut self) {
         self.boxes.clear();
         let t = self.t;
         self.boxes.extend(self.spec.obstacles.iter().map(|ob| ObstacleBox::of(ob, t)));
+    }
+
+    /// The boxes of the moving obstacles at the current time. A fixed obstacle's box is
+    /// the same at every time: `v_o t` is ±0, which changes at most the sign of a zero
+    /// bound, and [`World::beyond_box`] answers the same for either sign.
+    fn refresh_moving_obstacles(&mut self) {
+        if self.boxes.len() != self.spec.obstacles.len() {
+            return self.refresh_obstacles();
+        }
+        let t = self.t;
+        for (b, ob) in self.boxes.iter_mut().zip(&self.spec.obstacles) {
+            if ob.velocity != Vec2::zeros() {
+                *b = ObstacleBox::of(ob, t);
+            }
+        }
     }
 
     /// True when obstacle `o` is certainly farther than `r` from `p`: `p` lies outside

@@ -39,8 +39,11 @@ impl Sensor {
         let NoiseParams { position_std: sp, velocity_std: sv } = self.params;
         if sp <= 0.0 && sv <= 0.0 {
             // No draws (as `gaussian2` decides): the same sums (`+ 0` turns -0 into +0) without a call per robot.
-            for (e, p) in est_pos.iter_mut().zip(pos).chain(est_vel.iter_mut().zip(vel)) {
+            for (e, p) in est_pos.iter_mut().zip(pos) {
                 *e = p + Vec2::zeros();
+            }
+            for (e, v) in est_vel.iter_mut().zip(vel) {
+                *e = v + Vec2::zeros();
             }
             return;
         }
