@@ -253,7 +253,7 @@ impl Observer {
                 let d2 = (q - p).norm_squared();
                 d2s[m] = d2;
                 idx[m] = j as u32;
-                m += (j != i && *a && d2 <= r2) as usize;
+                m += ((j != i) & *a & (d2 <= r2)) as usize;
             }
             for (&d2, &j) in d2s[..m].iter().zip(&idx[..m]) {
                 best.insert(d2, j);
