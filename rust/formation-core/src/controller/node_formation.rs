@@ -24,6 +24,7 @@ use crate::formation::nodes::{NodeShape, circle_min_radius, formation_angle, hea
 use crate::math::{Vec2, unit_from, unit_from_or, vec2};
 use crate::scenario::{FormationShape, ScenarioConfig};
 use crate::world::World;
+use crate::world::grid::{BRUTE_FORCE_MAX, use_brute};
 use crate::world::neighbours::Neighbours;
 
 /// λ of Fig. 3.3, `d = r_r + λ` ([choice] 15 m → d = 60 m with Table 3.1).
@@ -99,7 +100,8 @@ pub struct NodeFormation {
 #[derive(Default)]
 struct Scratch {
     /// Each robot's neighbours within its r_r (kept from `refresh` to `control` while
-    /// the state is the same, see `Neighbours::update`).
+    /// the state is the same, see `Neighbours::update`; a small swarm's `control` scans
+    /// directly).
     neighbours: Neighbours,
     /// Robots with an obstacle within r_β.
     blocked: Vec<bool>,
@@ -469,7 +471,13 @@ impl NodeFormation {
             return;
         };
         let l = leader.expect("checked");
-        neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
+        // A small swarm scans for each robot's neighbours directly (the same robots in
+        // the same order as the lists): in a batch, the lists kept from `refresh` are
+        // gone by the time a task acts again.
+        let direct = use_brute(n, BRUTE_FORCE_MAX);
+        if !direct {
+            neighbours.update(&world.est_pos, &world.alive, |i| gains[i].follower().collision_radius);
+        }
         for i in 0..n {
             if !world.alive[i] {
                 u[i] = Vec2::zeros();
@@ -509,8 +517,7 @@ impl NodeFormation {
             let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
             let mut uk = Vec2::zeros();
             let mut closest: Option<(f64, Vec2, Vec2)> = None;
-            for &k in neighbours.of(i) {
-                let k = k as usize;
+            let mut repel_from = |k: usize| {
                 let q = world.est_pos[k];
                 // Robots on top of each other separate along a fixed, index-ordered axis.
                 let away = unit_from_or(p, q, if i < k { vec2(-1.0, 0.0) } else { vec2(1.0, 0.0) });
@@ -520,6 +527,18 @@ impl NodeFormation {
                 // Two escaping robots never circle each other (they would drift off together).
                 if !self.escape.escaping(k) && closest.is_none_or(|(d, _, _)| dist < d) {
                     closest = Some((dist, away, f_k));
+                }
+            };
+            if direct {
+                let r2 = fg.collision_radius * fg.collision_radius;
+                for k in 0..n {
+                    if k != i && world.alive[k] && (world.est_pos[k] - p).norm_squared() <= r2 {
+                        repel_from(k);
+                    }
+                }
+            } else {
+                for &k in neighbours.of(i) {
+                    repel_from(k as usize);
                 }
             }
             // [choice] escaping in case 4 with no obstacle in range: circle the nearest
