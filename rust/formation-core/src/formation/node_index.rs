@@ -148,25 +148,20 @@ pub(super) fn scan_from(nodes: &[Vec2], from: usize, p: Vec2) -> Option<(usize, 
 }
 
 /// The nearest of the nodes `js` (ascending) to `p`, as `offer` keeps it: the first one
-/// even at a NaN distance, then only a strictly nearer one.
+/// even at a NaN distance, then only a strictly nearer one. Every distance is taken and
+/// the best kept by selects, not branches: which node is nearer is a coin toss, and a
+/// mispredicted branch costs more than a square root.
 #[inline]
-fn nearest_of(nodes: &[Vec2], js: impl Iterator<Item = usize>, p: Vec2) -> Option<(usize, f64)> {
-    let mut best: Option<(usize, f64)> = None;
-    let mut best2 = f64::INFINITY;
+fn nearest_of(nodes: &[Vec2], mut js: impl Iterator<Item = usize>, p: Vec2) -> Option<(usize, f64)> {
+    let first = js.next()?;
+    let (mut bj, mut bd) = (first, (p - nodes[first]).norm());
     for j in js {
-        let d2 = (p - nodes[j]).norm_squared();
-        match best {
-            None => (best, best2) = (Some((j, d2.sqrt())), d2),
-            Some((_, bd)) if d2 < best2 => {
-                let d = d2.sqrt();
-                if d < bd {
-                    (best, best2) = (Some((j, d)), d2);
-                }
-            }
-            Some(_) => {}
-        }
+        let d = (p - nodes[j]).norm();
+        let nearer = d < bd;
+        bj = if nearer { j } else { bj };
+        bd = if nearer { d } else { bd };
     }
-    best
+    Some((bj, bd))
 }
 
 /// Offers node j: kept if allowed and nearer than the best so far (ties to the lower index).
