@@ -2,7 +2,8 @@
 //! the spatial grids and the obstacle bounding test (`QueryMode::Auto`), with the grids
 //! forced on even for small swarms (`Indexed`), and with every query a full scan and no
 //! obstacle skipped (`Brute`) — on random scenarios with and without sensing noise.
-//! Also: the obstacle bounding test never drops an obstacle within range.
+//! Also: the obstacle bounding test never drops an obstacle within range, and the boxes
+//! a step keeps (it refreshes only the moving ones) answer as boxes computed afresh.
 
 #[path = "../benches/common/scenarios.rs"]
 mod scenarios;
@@ -146,6 +147,39 @@ fn obstacle_bounding_test_never_drops_an_obstacle_in_range() {
                 };
                 assert_eq!(nearest(w, p), full);
                 assert_eq!(nearest_within(w, p, r), full.filter(|(_, rho)| *rho <= r));
+            }
+        }
+    }
+}
+
+/// A step refreshes only the moving obstacles' boxes: after many steps every bounding
+/// test answers as with all boxes computed afresh (fixed obstacles with ±0 in their
+/// coordinates and velocity included).
+#[test]
+fn stepped_obstacle_boxes_answer_as_fresh_ones() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let text = scenarios::scenario("none", 4, 0, 1, false);
+    let mut sim = Sim::new(parse(&text).unwrap(), None).unwrap();
+    let mut obstacles = random_obstacles(&mut rng, 16);
+    obstacles.push(Obstacle { shape: Shape::Circle { center: vec2(-0.0, 0.0), radius: 10.0 }, velocity: vec2(-0.0, 0.0) });
+    obstacles.push(Obstacle { shape: Shape::Segment { a: vec2(-0.0, -30.0), b: vec2(-0.0, 30.0) }, velocity: Vec2::zeros() });
+    sim.world.spec.obstacles = obstacles;
+    sim.world.reset(3).unwrap();
+    let u = vec![Vec2::zeros(); sim.world.n_robots()];
+    for step in 1..=300 {
+        sim.world.step(&u);
+        if step % 50 != 0 {
+            continue;
+        }
+        let mut fresh = sim.world.clone();
+        fresh.refresh_obstacles();
+        for _ in 0..300 {
+            let p = vec2(rng.random_range(-300.0..300.0), rng.random_range(-300.0..300.0));
+            let p = if rng.random_range(0.0..1.0) < 0.2 { vec2(0.0, p.y) } else { p };
+            for r in [0.0, 0.5, 5.0, 30.0, 120.0] {
+                for o in 0..fresh.spec.obstacles.len() {
+                    assert_eq!(sim.world.beyond(o, p, r), fresh.beyond(o, p, r), "step {step} o={o} p={p:?} r={r}");
+                }
             }
         }
     }
