@@ -189,8 +189,10 @@ impl Observer {
         let n = world.n_robots();
         debug_assert_eq!(out.len(), n * d);
         self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
-        self.points.clear();
-        self.points.resize(world.spec.obstacles.len(), Vec2::zeros());
+        // Grown only: every entry is written before it is read.
+        if self.points.len() < world.spec.obstacles.len() {
+            self.points.resize(world.spec.obstacles.len(), Vec2::zeros());
+        }
         if self.cand.len() < n {
             self.cand_d2.resize(n, 0.0);
             self.cand.resize(n, 0);

@@ -24,7 +24,7 @@ use crate::formation::nodes::{NodeShape, circle_min_radius, formation_angle, hea
 use crate::math::{Vec2, unit_from, unit_from_or, vec2};
 use crate::scenario::{FormationShape, ScenarioConfig};
 use crate::world::World;
-use crate::world::grid::{BRUTE_FORCE_MAX, use_brute};
+use crate::world::grid::{BRUTE_FORCE_MAX, scan, use_brute};
 use crate::world::neighbours::Neighbours;
 
 /// λ of Fig. 3.3, `d = r_r + λ` ([choice] 15 m → d = 60 m with Table 3.1).
@@ -530,12 +530,7 @@ impl NodeFormation {
                 }
             };
             if direct {
-                let r2 = fg.collision_radius * fg.collision_radius;
-                for k in 0..n {
-                    if k != i && world.alive[k] && (world.est_pos[k] - p).norm_squared() <= r2 {
-                        repel_from(k);
-                    }
-                }
+                scan(&world.est_pos, &world.alive, i, fg.collision_radius, |k, _| repel_from(k));
             } else {
                 for &k in neighbours.of(i) {
                     repel_from(k as usize);

@@ -174,19 +174,11 @@ impl Grid {
     /// `|p_i - p_j|² <= r²`, in no particular order (ascending when scanning directly).
     #[inline]
     pub fn visit(&self, pos: &[Vec2], alive: &[bool], i: usize, r: f64, mut f: impl FnMut(usize, f64)) {
+        if self.brute {
+            return scan(pos, alive, i, r, f);
+        }
         let p = pos[i];
         let r2 = r * r;
-        if self.brute {
-            for j in 0..pos.len() {
-                if j != i && alive[j] {
-                    let d2 = (pos[j] - p).norm_squared();
-                    if d2 <= r2 {
-                        f(j, d2);
-                    }
-                }
-            }
-            return;
-        }
         let reach = if !(r > self.cell) { 1 } else { (r / self.cell).ceil() as isize };
         let (cx, cy) = self.cell_xy(p);
         let (cx, cy) = (cx as isize, cy as isize);
@@ -201,6 +193,22 @@ impl Grid {
                 if d2 <= r2 && j as usize != i {
                     f(j as usize, d2);
                 }
+            }
+        }
+    }
+}
+
+/// The direct scan of [`Grid::visit`]: `f(j, |p_i - p_j|²)` for every alive robot
+/// `j != i` with `|p_i - p_j|² <= r²`, ascending.
+#[inline]
+pub fn scan(pos: &[Vec2], alive: &[bool], i: usize, r: f64, mut f: impl FnMut(usize, f64)) {
+    let p = pos[i];
+    let r2 = r * r;
+    for j in 0..pos.len() {
+        if j != i && alive[j] {
+            let d2 = (pos[j] - p).norm_squared();
+            if d2 <= r2 {
+                f(j, d2);
             }
         }
     }
