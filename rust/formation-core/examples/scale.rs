@@ -1,4 +1,4 @@
-//! The scaling table of `docs/performance.md`: steps per second of one world of N
+//! The scaling table of README "Performance": steps per second of one world of N
 //! robots (5 obstacles) under each controller, `Sim::step(Action::Avf)` in release.
 //! Each cell is the median of `--reps` timed runs of at least `--secs` seconds each.
 //! `--cpu` divides by the thread's on-CPU time (`/proc/thread-self/schedstat`) instead
