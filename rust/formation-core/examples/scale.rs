@@ -1,6 +1,7 @@
 //! The scaling table of README "Performance": steps per second of one world of N
 //! robots (5 obstacles) under each controller, `Sim::step(Action::Avf)` in release.
-//! Each cell is the median of `--reps` timed runs of at least `--secs` seconds each.
+//! Each cell is the median of `--reps` timed runs of at least `--secs` seconds each, every
+//! run from the same state (40 steps after the start).
 //! `--cpu` divides by the thread's on-CPU time (`/proc/thread-self/schedstat`) instead
 //! of wall time: on a machine shared with other jobs that is the rate of an unshared core.
 //!
@@ -54,8 +55,13 @@ fn main() {
             for _ in 0..40 {
                 sim.step(Action::Avf).unwrap();
             }
+            // Every run starts from the same state: a step's cost follows the swarm's state
+            // (a swarm that gathers gets slower), so runs going on from one another would
+            // time later and later parts of the episode.
+            let start = sim;
             let mut rates = Vec::with_capacity(reps);
             for _ in 0..reps {
+                let mut sim = start.clone();
                 let t0 = Instant::now();
                 let c0 = clock(&t0);
                 let mut k = 0u64;
