@@ -1,6 +1,7 @@
 //! Random obstacles between a swarm and a moving target, none of them a preset's: the
 //! sweep behind the README's generality figures. Case k draws, with seed k, a swarm of
-//! 3, 4, 5 or 7 robots (or `--robots`) spawned in an 80 m box at the origin, a target
+//! 3, 4, 5 or 7 robots (or `--robots` N) spawned in an 80 m box at the origin (side
+//! 24 √N m when wider), a target
 //! 300-500 m away moving at 0.1-0.5 m/s in any direction, and across the line between
 //! them a wall, a U open towards the swarm, two walls in line with a 30-160 m gap, or a
 //! field of 4-9 circles (or nothing, `none`). A case fails unless the controller
@@ -80,9 +81,11 @@ fn case(controller: &str, kind: &str, k: u64, robots: Option<usize>, extra: &str
     let mid = r.random_range(0.35..0.6) * dist;
     let obstacle = obstacle(&mut r, kind, u, mid);
     let n = robots.unwrap_or(n);
+    // 80 m for the default sizes; wider for a larger `--robots`, so 15 m apart they fit.
+    let half = (12.0 * (n as f64).sqrt()).max(40.0);
     let text = format!(
         "name = \"sweep_{kind}_{k}\"\ndt = 0.1\nduration = 1500.0\nseed = {k}\ncontroller = \"{controller}\"\n[robots]\n\
-         spawn = {{ count = {n}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
+         spawn = {{ count = {n}, min = [-{half:.1}, -{half:.1}], max = [{half:.1}, {half:.1}], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
          [[targets]]\nstart = [{:.1}, {:.1}]\nvelocity = [{:.3}, {:.3}]\n{}{extra}\n",
         dist * u.0,
         dist * u.1,

@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! cargo run --release -p formation-core --example swarm_state -- [--controller cooperative]
-//!     [--robots 30] [--steps 3000] [--every 1000] [--mean] [--max-accel 20]
+//!     [--robots 30] [--steps 3000] [--every 1000] [--mean] [--max-accel 20] [--literal-links]
 //! ```
 
 #[path = "../benches/common/scenarios.rs"]
@@ -50,6 +50,7 @@ fn main() {
         config.options.share_obstacles = ObstacleSharing::Mean;
     }
     config.robots.max_accel = arg(&args, "--max-accel", config.robots.max_accel);
+    config.options.literal_links = args.iter().any(|a| a == "--literal-links");
     let mut sim = Sim::new(config, Some(1)).expect("valid scenario");
     println!("{controller}, {n} robots, 5 obstacles");
     println!("| step | steps/s | closest pair, m | pairs in contact | robots within 10 m | distance to target, m |");

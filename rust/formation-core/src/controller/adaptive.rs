@@ -93,6 +93,9 @@ pub fn swarm_adaptation(world: &World, gains: RobotGains<'_, AdaptiveGains>, g: 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct AdaptiveLaw {
     reach_tolerance: f64,
+    /// `options.literal_links`: every robot within r_α linked, as (4.2) prints.
+    #[serde(default)]
+    literal_links: bool,
     hood: Neighbourhood,
 }
 
@@ -101,7 +104,11 @@ impl AdaptiveLaw {
     fn sense(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) -> Adaptation {
         let g = first_alive(&world.alive, gains);
         let a = swarm_adaptation(world, gains, &g);
-        self.hood.build(&world.est_pos, &world.alive, a.r_alpha);
+        // [choice] as the cooperative law's links: attraction (beyond the link's zero,
+        // r_αk, or r_α1 once split) only between Gabriel-graph neighbours unless
+        // `literal_links`; repulsion from every robot within r_α.
+        let thin = (!self.literal_links).then_some(a.r_alpha_k.max(g.r_alpha1));
+        self.hood.build_links(&world.est_pos, &world.alive, a.r_alpha, thin);
         self.hood.write(diag, |_, _| true);
         diag.r_alpha_k = a.r_alpha_k;
         diag.r_alpha = a.r_alpha;
@@ -114,7 +121,11 @@ impl Law for AdaptiveLaw {
 
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         AdaptiveGains::from_table(&cfg.gains, cfg.controller.name())?.check()?;
-        Ok(Self { reach_tolerance: cfg.options.reach_tolerance, hood: Neighbourhood::with_capacity(world.n_robots()) })
+        Ok(Self {
+            reach_tolerance: cfg.options.reach_tolerance,
+            literal_links: cfg.options.literal_links,
+            hood: Neighbourhood::with_capacity(world.n_robots()),
+        })
     }
 
     fn reset(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) {

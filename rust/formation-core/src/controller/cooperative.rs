@@ -86,6 +86,9 @@ pub struct CooperativeLaw {
     options: RotationOptions,
     sharing: ObstacleSharing,
     reach_tolerance: f64,
+    /// `options.literal_links`: every robot within r_α linked, as (4.2) prints.
+    #[serde(default)]
+    literal_links: bool,
     hood: Neighbourhood,
     /// Trap detection per robot for the Algorithm 2.1 fallback (chapter 2 [choice]).
     escape: EscapeTracker,
@@ -143,6 +146,18 @@ impl CooperativeLaw {
     }
 }
 
+impl CooperativeLaw {
+    /// The link sets: every robot within r_α as (4.2) prints with `literal_links`;
+    /// otherwise [choice] attraction (d > r_α0) only between Gabriel-graph neighbours.
+    /// With every robot in r_α attracting, a swarm squeezed below r_α0 gains neighbours
+    /// (second neighbours inside r_α pull with up to k^2j (r_α − r_α0) each), so a dense
+    /// swarm is stabler than the lattice and large swarms contract and stall (README).
+    fn links(&mut self, world: &World, g: &CooperativeGains) {
+        let thin = (!self.literal_links).then_some(g.r_alpha0);
+        self.hood.build_links(&world.est_pos, &world.alive, g.r_alpha, thin);
+    }
+}
+
 /// (4.32): k_ξ1^t while the robot at `p` sees no obstacle within r_β, k_ξ2^t otherwise.
 fn target_gain(world: &World, g: &CooperativeGains, p: Vec2) -> f64 {
     if obstacle_within(world, p, g.r_beta) { g.target_attraction_near } else { g.target_attraction_free }
@@ -164,6 +179,7 @@ impl Law for CooperativeLaw {
             options: RotationOptions::from_config(cfg),
             sharing: cfg.options.share_obstacles,
             reach_tolerance: cfg.options.reach_tolerance,
+            literal_links: cfg.options.literal_links,
             hood: Neighbourhood::with_capacity(n),
             escape: EscapeTracker::new(n),
             goal: vec![Vec2::zeros(); n],
@@ -179,7 +195,7 @@ impl Law for CooperativeLaw {
     fn control(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         let tv = view(world, self.options.horizon);
         let shared = self.shared_obstacle_term(world, gains, &tv, diag);
-        self.hood.build(&world.est_pos, &world.alive, first_alive(&world.alive, gains).r_alpha);
+        self.links(world, &first_alive(&world.alive, gains));
         let present = world.first_present_target().is_some();
         let (p, v) = (&world.est_pos, &world.est_vel);
         for i in 0..world.n_robots() {
@@ -216,7 +232,7 @@ impl Law for CooperativeLaw {
 
     fn update(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, diag: &mut Diagnostics) {
         let g = first_alive(&world.alive, gains);
-        self.hood.build(&world.est_pos, &world.alive, g.r_alpha);
+        self.links(world, &g);
         self.hood.write(diag, |_, _| true);
         let tv = TargetView::first(world, self.options.horizon);
         for i in 0..world.n_robots() {

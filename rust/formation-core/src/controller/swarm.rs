@@ -9,7 +9,8 @@ use super::gains::RobotGains;
 use crate::math::Vec2;
 use crate::world::grid::Grid;
 
-/// Neighbour sets `{ j ≠ i alive : |p_i − p_j| ≤ r }` of every alive robot, ascending.
+/// Neighbour sets `{ j ≠ i alive : |p_i − p_j| ≤ r }` of every alive robot, ascending,
+/// optionally thinned to the Gabriel graph beyond a spacing (`build_links`).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Neighbourhood {
     grid: Grid,
@@ -19,7 +20,16 @@ pub struct Neighbourhood {
     /// The inputs of the sets held now, bit for bit (`control` after `update` asks for
     /// the same sets again; they are then reused).
     #[serde(skip)]
-    key: Option<(u64, Vec<u64>, Vec<bool>)>,
+    key: Option<SetsKey>,
+}
+
+/// What a `Neighbourhood`'s sets were built from, bit for bit.
+#[derive(Clone, Debug, Default)]
+struct SetsKey {
+    r: u64,
+    thin: Option<u64>,
+    pos: Vec<u64>,
+    alive: Vec<bool>,
 }
 
 impl Neighbourhood {
@@ -30,20 +40,31 @@ impl Neighbourhood {
     /// Recomputes the sets for radius `r` (linear in N through the grid); a call with
     /// the same positions, alive flags and radius (bit for bit) as the last keeps them.
     pub fn build(&mut self, pos: &[Vec2], alive: &[bool], r: f64) {
+        self.build_links(pos, alive, r, None);
+    }
+
+    /// As `build`; with `thin = Some(r0)`, a j farther than r0 from i stays in i's set
+    /// only if no robot lies strictly inside the circle on the diameter p_i p_j
+    /// (`shadowed`): the Gabriel graph beyond r0, every robot within it. Symmetric.
+    pub fn build_links(&mut self, pos: &[Vec2], alive: &[bool], r: f64, thin: Option<f64>) {
+        let (r_bits, thin_bits) = (r.to_bits(), thin.map(f64::to_bits));
         let bits: &[u64] = bytemuck::cast_slice(pos);
-        if let Some((kr, kp, ka)) = &self.key
-            && *kr == r.to_bits()
-            && kp.as_slice() == bits
-            && ka.as_slice() == alive
+        if let Some(k) = &self.key
+            && k.r == r_bits
+            && k.thin == thin_bits
+            && k.pos.as_slice() == bits
+            && k.alive.as_slice() == alive
         {
             return;
         }
-        let (mut kp, mut ka) = self.key.take().map_or_else(|| (Vec::new(), Vec::new()), |(_, p, a)| (p, a));
-        kp.clear();
-        kp.extend_from_slice(bits);
-        ka.clear();
-        ka.extend_from_slice(alive);
-        self.key = Some((r.to_bits(), kp, ka));
+        let mut key = self.key.take().unwrap_or_default();
+        key.r = r_bits;
+        key.thin = thin_bits;
+        key.pos.clear();
+        key.pos.extend_from_slice(bits);
+        key.alive.clear();
+        key.alive.extend_from_slice(alive);
+        self.key = Some(key);
         self.grid.rebuild(pos, alive, r);
         self.start.clear();
         self.items.clear();
@@ -51,7 +72,13 @@ impl Neighbourhood {
         for i in 0..pos.len() {
             if alive[i] {
                 self.grid.within(pos, alive, i, r, &mut self.scratch);
-                self.items.extend_from_slice(&self.scratch);
+                let set = &self.scratch;
+                if let Some(r0) = thin {
+                    let r0_2 = r0 * r0;
+                    self.items.extend(set.iter().copied().filter(|&j| !shadowed(pos, i, j as usize, set, r0_2)));
+                } else {
+                    self.items.extend_from_slice(set);
+                }
             }
             self.start.push(self.items.len() as u32);
         }
@@ -72,6 +99,20 @@ impl Neighbourhood {
             diag.neighbour_start.push(diag.neighbours.len() as u32);
         }
     }
+}
+
+/// Whether i and j are farther apart than √r0_2 and a robot of `set` (i's neighbours
+/// within r) lies strictly inside the circle on the diameter p_i p_j, i.e. sees p_i and
+/// p_j at more than a right angle. Such a k is nearer to both than they are to each
+/// other, so it is in j's set too: the test reads the same from either end, and its
+/// sums are the same bits in either order.
+fn shadowed(pos: &[Vec2], i: usize, j: usize, set: &[u32], r0_2: f64) -> bool {
+    let d2 = (pos[i] - pos[j]).norm_squared();
+    d2 > r0_2
+        && set.iter().any(|&k| {
+            let k = k as usize;
+            k != j && (pos[i] - pos[k]).norm_squared() + (pos[j] - pos[k]).norm_squared() < d2
+        })
 }
 
 /// The gains of the first alive robot (robot 0 when none is alive): the source of the
@@ -134,6 +175,56 @@ mod tests {
             let brute = (0..pos.len()).filter(|&j| j != i && alive[i] && alive[j] && (pos[i] - pos[j]).norm() <= 20.0).count();
             assert_eq!(s.len(), brute);
         }
+    }
+
+    /// The thinned sets are the definition evaluated directly: j within r of i, and
+    /// either within r0 or with no robot strictly inside the circle on p_i p_j.
+    #[test]
+    fn thinned_sets_are_the_gabriel_graph_beyond_r0() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (n, side) in [(12, 60.0), (40, 90.0), (300, 250.0)] {
+            let pos: Vec<Vec2> = (0..n).map(|_| vec2(rnd() * side, rnd() * side)).collect();
+            let alive: Vec<bool> = (0..n).map(|k| k % 11 != 5).collect();
+            let (r, r0) = (30.0, 20.0);
+            let mut h = Neighbourhood::with_capacity(n);
+            h.build_links(&pos, &alive, r, Some(r0));
+            let (mut thinned, mut kept_far) = (0, 0);
+            for i in 0..n {
+                let want: Vec<u32> = (0..n)
+                    .filter(|&j| {
+                        let d2 = (pos[i] - pos[j]).norm_squared();
+                        let inside = |k: usize| k != i && k != j && alive[k] && (pos[i] - pos[k]).norm_squared() + (pos[j] - pos[k]).norm_squared() < d2;
+                        j != i && alive[i] && alive[j] && d2 <= r * r && (d2 <= r0 * r0 || !(0..n).any(inside))
+                    })
+                    .map(|j| j as u32)
+                    .collect();
+                assert_eq!(h.of(i), want.as_slice(), "robot {i} of {n}");
+                for &j in h.of(i) {
+                    assert!(h.of(j as usize).contains(&(i as u32)), "symmetric: {i} {j}");
+                    kept_far += ((pos[i] - pos[j as usize]).norm() > r0) as usize;
+                }
+                let disc = (0..n).filter(|&j| j != i && alive[i] && alive[j] && (pos[i] - pos[j]).norm() <= r).count();
+                thinned += disc - want.len();
+            }
+            assert!(thinned > 0 && kept_far > 0, "{n} robots: the test sees both cases ({thinned} thinned, {kept_far} kept beyond r0)");
+        }
+        // A unit square: its diagonals see the other corners at exactly a right angle,
+        // which does not thin them; a corner pushed inside does.
+        let sq = [vec2(0.0, 0.0), vec2(21.0, 0.0), vec2(21.0, 21.0), vec2(0.0, 21.0)];
+        let mut h = Neighbourhood::with_capacity(4);
+        h.build_links(&sq, &[true; 4], 30.0, Some(20.0));
+        assert_eq!(h.of(0), [1, 2, 3]);
+        let dent = [vec2(0.0, 0.0), vec2(21.0, 0.0), vec2(21.0, 21.0), vec2(5.0, 16.0)];
+        h.build_links(&dent, &[true; 4], 30.0, Some(20.0));
+        assert_eq!(h.of(0), [1, 3], "3 lies inside the circle on 0-2");
+        h.build_links(&dent, &[true; 4], 30.0, None);
+        assert_eq!(h.of(0), [1, 2, 3], "not thinned without r0");
     }
 
     #[test]
