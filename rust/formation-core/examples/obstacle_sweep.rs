@@ -1,13 +1,12 @@
 //! Random obstacles between a swarm and a moving target, none of them a preset's: the
 //! sweep behind the README's generality figures. Case k draws, with seed k, a swarm of
 //! 3, 4, 5 or 7 robots (or `--robots` N) spawned in an 80 m box at the origin (side
-//! 24 √N m when wider), a target
-//! 300-500 m away moving at 0.1-0.5 m/s in any direction, and across the line between
-//! them a wall, a U open towards the swarm, two walls in line with a 30-160 m gap, or a
-//! field of 4-9 circles (or nothing, `none`). A case fails unless the controller
-//! reaches its goal within 1500 s with no collision and no obstacle contact; the summary
-//! also counts the runs of a formation that end with its formation error above
-//! `options.formation_tolerance` ("unformed").
+//! 24 √N m when wider), a target 300-500 m away moving at 0.1-0.5 m/s in any
+//! direction, and across the line between them a wall, a U open towards the swarm, two
+//! walls in line with a 30-160 m gap, or a field of 4-9 circles (or nothing, `none`).
+//! A case fails unless the controller reaches its goal within 1500 s with no collision
+//! and no obstacle contact; the summary also counts the runs of a formation that end
+//! with its formation error above `options.formation_tolerance` ("unformed").
 //!
 //! ```text
 //! cargo run --release -p formation-core --example obstacle_sweep -- --controller shape

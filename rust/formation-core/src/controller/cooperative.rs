@@ -100,6 +100,16 @@ pub struct CooperativeLaw {
 }
 
 impl CooperativeLaw {
+    /// The link sets: every robot within r_α as (4.2) prints with `literal_links`;
+    /// otherwise [choice] attraction (d > r_α0) only between Gabriel-graph neighbours.
+    /// With every robot in r_α attracting, a swarm squeezed below r_α0 gains neighbours
+    /// (second neighbours inside r_α pull with up to k^2j (r_α − r_α0) each), so a dense
+    /// swarm is stabler than the lattice and large swarms contract and stall (README).
+    fn links(&mut self, world: &World, g: &CooperativeGains) {
+        let thin = (!self.literal_links).then_some(g.r_alpha0);
+        self.hood.build_links(&world.est_pos, &world.alive, g.r_alpha, thin);
+    }
+
     /// (4.30): the obstacle terms `f_k^op + f_k^or − k_kv^o (v_k − v_o)` of all robots,
     /// summed (or averaged), each computed by robot k from its own sensing as in
     /// chapter 2; fills `goal` with each robot's target attraction (4.31)–(4.32) and
@@ -143,18 +153,6 @@ impl CooperativeLaw {
             }
             _ => s,
         }
-    }
-}
-
-impl CooperativeLaw {
-    /// The link sets: every robot within r_α as (4.2) prints with `literal_links`;
-    /// otherwise [choice] attraction (d > r_α0) only between Gabriel-graph neighbours.
-    /// With every robot in r_α attracting, a swarm squeezed below r_α0 gains neighbours
-    /// (second neighbours inside r_α pull with up to k^2j (r_α − r_α0) each), so a dense
-    /// swarm is stabler than the lattice and large swarms contract and stall (README).
-    fn links(&mut self, world: &World, g: &CooperativeGains) {
-        let thin = (!self.literal_links).then_some(g.r_alpha0);
-        self.hood.build_links(&world.est_pos, &world.alive, g.r_alpha, thin);
     }
 }
 
