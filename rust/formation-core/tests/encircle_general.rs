@@ -4,12 +4,14 @@
 
 use formation_core::{Action, Sim};
 
-/// A V of `count` robots spawned in an 80 m box at the origin (seed `seed`), a target
-/// from `target` at `velocity`, chapter-4 speeds, nothing in the way.
+/// A V of `count` robots spawned as in the sweep (a box of side 24 √count m, at least
+/// 80 m, at the origin, seed `seed`), a target from `target` at `velocity`, chapter-4
+/// speeds, nothing in the way.
 fn scenario(count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2]) -> Sim {
+    let half = (12.0 * (count as f64).sqrt()).max(40.0);
     let text = format!(
         "name = \"encircle\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"shape\"\n[robots]\n\
-         spawn = {{ count = {count}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
+         spawn = {{ count = {count}, min = [-{half:.1}, -{half:.1}], max = [{half:.1}, {half:.1}], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
          [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n",
         target[0], target[1], velocity[0], velocity[1]
     );
@@ -43,5 +45,29 @@ fn two_robots_never_hold_up_the_circle_by_contending_for_one_node() {
             m.final_formation_error
         );
         assert_eq!(m.robot_collisions, 0, "case {seed}: no collisions");
+    }
+}
+
+/// Twelve robots: the ring's floor r_τ^min (86.9 m) is wider than r_τ = 60 m, where
+/// (3.44) holds the leader. Centred on the target, the ring left the leader 27 m inside
+/// it, off node 0, and two followers stood off each other or held one node 20 m either
+/// side while another stayed free (82 of 100 such runs ended unformed, these four
+/// among them, 7-32 m). The ring now passes through the leader, and of two robots
+/// within r_a of one node the nearer holds it.
+#[test]
+fn circles_wider_than_r_tau_close_round_the_leader() {
+    let cases =
+        [(0, [386.3, 109.3], [0.109, 0.305]), (1, [286.0, 188.0], [0.126, -0.221]), (3, [476.5, 80.2], [0.080, -0.412]), (5, [384.9, -105.5], [0.099, -0.177])];
+    for (seed, target, velocity) in cases {
+        let mut s = scenario(12, seed, target, velocity);
+        while !s.finished() {
+            s.step(Action::Avf).unwrap();
+        }
+        let m = &s.metrics;
+        assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
+        assert!(s.diag.formation_error < 5.0, "case {seed}: on the circle at the end ({:.1} m)", s.diag.formation_error);
+        assert_eq!((m.robot_collisions, m.obstacle_penetrations), (0, 0), "case {seed}");
+        let l = s.diag.leader as usize;
+        assert!((s.world.pos[l] - s.diag.nodes[0]).norm() < 1.0, "case {seed}: the leader on node 0");
     }
 }

@@ -89,17 +89,20 @@ fn lines_row_and_centred() {
 #[test]
 fn circle_radius_equal_arcs_and_leader_first() {
     let (p_t, n) = (vec2(300.0, 200.0), 9);
+    let floor = circle_min_radius(45.0, n);
     for d_lt in [60.0, 80.0] {
         let p_l = p_t + vec2(-d_lt, 0.0);
-        let radius = d_lt.max(circle_min_radius(45.0, n));
+        let radius = d_lt.max(floor);
         let q = nodes(NodeShape::Circle { radius }, n, p_l, p_t);
-        if d_lt >= circle_min_radius(45.0, n) {
-            assert!((q[0] - p_l).norm() < 1e-9, "node 1 is the leader");
-        }
+        assert!((q[0] - p_l).norm() < 1e-9, "node 1 is the leader");
+        // Round the target; at the floor (d_lt = 60 < 65.8) the ring through the leader
+        // is centred beyond the target on the leader's bearing, the target inside it.
+        let centre = if d_lt >= floor { p_t } else { p_l + vec2(radius, 0.0) };
+        assert!((centre - p_t).norm() <= (radius - d_lt).max(0.0) + 1e-9);
         for j in 0..n {
-            assert!(((q[j] - p_t).norm() - radius).abs() < 1e-9);
+            assert!(((q[j] - centre).norm() - radius).abs() < 1e-9, "d_lt {d_lt}: node {j} on the ring");
             let k = (j + 1) % n;
-            let arc = wrap_angle(angle_of(q[k] - p_t) - angle_of(q[j] - p_t));
+            let arc = wrap_angle(angle_of(q[k] - centre) - angle_of(q[j] - centre));
             assert!((arc - TAU / n as f64).abs() < 1e-9, "equal arcs");
             assert!((q[k] - q[j]).norm() >= 45.0 - 1e-9, "neighbours at least r_r apart");
         }
@@ -163,5 +166,21 @@ fn node_velocities_match_finite_differences() {
     for j in 0..9 {
         let fd = (a[j] - b[j]) / (2.0 * h);
         assert!((fd - v[j]).norm() < 1e-4, "circle j={j}: {fd:?} vs {:?}", v[j]);
+    }
+    // Circle at its floor: the leader at 55–58 m turning round the target, the ring of
+    // 90 m through it (centred beyond the target) carried and turned with it.
+    let p_l = |t: f64| p_t(t) + vec2((0.05 * t).cos(), (0.05 * t).sin()) * (55.0 + t);
+    let at = |t: f64| {
+        let mut q = vec![Vec2::zeros(); 9];
+        place(NodeShape::Circle { radius: 90.0 }, p_l(t), p_t(t), vec2(1.0, 0.0), D, &mut q);
+        q
+    };
+    let vl = (p_l(t + h) - p_l(t - h)) / (2.0 * h);
+    velocities(NodeShape::Circle { radius: 90.0 }, p_l(t), vl, p_t(t), v_t, vec2(1.0, 0.0), D, 0.0, true, &mut v);
+    let (a, b) = (at(t + h), at(t - h));
+    assert!((a[0] - p_l(t + h)).norm() < 1e-9, "node 1 is the leader");
+    for j in 0..9 {
+        let fd = (a[j] - b[j]) / (2.0 * h);
+        assert!((fd - v[j]).norm() < 1e-4, "circle at its floor j={j}: {fd:?} vs {:?}", v[j]);
     }
 }

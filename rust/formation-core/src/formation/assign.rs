@@ -170,6 +170,13 @@ pub fn goal(
     };
     let free_pred = |j: usize| predecessor(shape, n, j).filter(|&q| !active[q]);
     if dist <= r_a {
+        // [choice] on the circle, of two robots within r_a of one node the nearer holds
+        // it and the other goes on to the nearest free node (case 4): both held it
+        // 20 m either side, kept apart by their repulsion, while another node stayed free.
+        let taken = contest.is_some_and(|c| c.claim[jm1] != UNCLAIMED && c.claim[jm1] != i as u32);
+        if let Some((jm2, _)) = free.nearest(nodes, p, |k| k != jm1).filter(|_| taken) {
+            return Goal::PullFree(jm2);
+        }
         return free_pred(jm1).map_or(Goal::Hold(jm1), Goal::MoveUp);
     }
     // [choice] a free node that a nearer robot within r_r of this one also goes to
@@ -345,6 +352,31 @@ mod tests {
         // Beyond `reach` nobody claims.
         claim_nodes(&nearest, 0, 20.0, &mut claim);
         assert_eq!(claim, vec![UNCLAIMED, 3, UNCLAIMED, UNCLAIMED]);
+    }
+
+    #[test]
+    fn of_two_robots_within_r_a_of_one_ring_node_the_nearer_holds_it() {
+        let ring = NodeShape::Circle { radius: 65.8 };
+        let q: Vec<Vec2> = (0..9).map(|j| vec2(65.8 * (0.7 * j as f64).cos(), 65.8 * (0.7 * j as f64).sin())).collect();
+        // Robots 1 and 2 stand 19 m and 20 m either side of node 3 (both within r_a);
+        // robots 3 and 8 hold nodes 1 and 2, the others their own: node 8 is free.
+        let side = vec2(-q[3].y, q[3].x) / 65.8;
+        let mut pos: Vec<Vec2> = q.clone();
+        pos[1] = q[3] + side * 19.0;
+        pos[2] = q[3] - side * 20.0;
+        pos[3] = q[1];
+        pos[8] = q[2];
+        let (mut act, mut nearest, mut claim) = (Vec::new(), Vec::new(), vec![0; 9]);
+        active_nodes(&index(&q), &q, &pos, &[true; 9], 25.0, &mut act, &mut nearest);
+        assert_eq!((nearest[1].unwrap().0, nearest[2].unwrap().0), (3, 3));
+        claim_nodes(&nearest, 0, 45.0, &mut claim);
+        assert_eq!(claim[3], 1, "the nearer robot claims node 3");
+        let f = free(ring, &q, &act, &[false; 9]);
+        let c = Some(Contest { claim: &claim, r_r: 45.0 });
+        assert_eq!(goal(ring, nearest[1], &f, &q, &act, &pos, 1, 25.0, c), Goal::Hold(3));
+        assert_eq!(goal(ring, nearest[2], &f, &q, &act, &pos, 2, 25.0, c), Goal::PullFree(8), "the other goes to the free node");
+        // As printed, both hold it.
+        assert_eq!(goal(ring, nearest[2], &f, &q, &act, &pos, 2, 25.0, None), Goal::Hold(3));
     }
 
     #[test]

@@ -121,9 +121,10 @@ pub fn place(shape: NodeShape, p_l: Vec2, p_t: Vec2, e: Vec2, d: f64, out: &mut 
     match shape {
         NodeShape::Circle { radius } => {
             let theta0 = bearing(p_l, p_t, e);
+            let c = ring_centre(p_l, p_t, radius, theta0);
             for (j, q) in out.iter_mut().enumerate() {
                 let th = theta0 + std::f64::consts::TAU * j as f64 / n as f64;
-                *q = p_t + Vec2::new(th.cos(), th.sin()) * radius;
+                *q = c + Vec2::new(th.cos(), th.sin()) * radius;
             }
         }
         _ => {
@@ -134,6 +135,16 @@ pub fn place(shape: NodeShape, p_l: Vec2, p_t: Vec2, e: Vec2, d: f64, out: &mut 
             }
         }
     }
+}
+
+/// Centre of the ring of `radius` whose node 0, at bearing `theta0` (3.17), is the
+/// leader: the target itself while the leader is `radius` from it (3.15); [choice] a
+/// ring held at its floor r_τ^min, wider than the leader's distance, is moved along
+/// that bearing so that it still passes through the leader. Centred on the target, it
+/// left the leader (held at r_τ by (3.44)) inside the ring, r_τ^min − r_τ from node 0
+/// (27 m with 12 robots), and the followers next to it stood off each other for good.
+fn ring_centre(p_l: Vec2, p_t: Vec2, radius: f64, theta0: f64) -> Vec2 {
+    if (p_l - p_t).norm() >= radius { p_t } else { p_l - Vec2::new(theta0.cos(), theta0.sin()) * radius }
 }
 
 /// Bearing θ of the leader seen from the target (3.17); from the heading when they coincide.
@@ -163,10 +174,14 @@ pub fn velocities(shape: NodeShape, p_l: Vec2, v_l: Vec2, p_t: Vec2, v_t: Vec2, 
                 (0.0, 0.0)
             };
             let theta0 = bearing(p_l, p_t, e);
+            // At the floor the ring turns about its centre with the leader's bearing rate
+            // and is carried by the leader (node 0 moves with it): v_j = v_l + r θ̇ (u_j^⊥ − u_0^⊥).
+            let floor = d_lt < radius;
+            let u0 = Vec2::new(theta0.cos(), theta0.sin());
             for (j, v) in out.iter_mut().enumerate() {
                 let th = theta0 + std::f64::consts::TAU * j as f64 / n as f64;
                 let u = Vec2::new(th.cos(), th.sin());
-                *v = v_t + u * radius_rate + perp(u) * (radius * theta_rate);
+                *v = if floor { v_l + (perp(u) - perp(u0)) * (radius * theta_rate) } else { v_t + u * radius_rate + perp(u) * (radius * theta_rate) };
             }
         }
         _ => {
