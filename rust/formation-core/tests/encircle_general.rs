@@ -71,3 +71,23 @@ fn circles_wider_than_r_tau_close_round_the_leader() {
         assert!((s.world.pos[l] - s.diag.nodes[0]).norm() < 1.0, "case {seed}: the leader on node 0");
     }
 }
+
+/// `ch3_noise_angle` with 5 robots (σ = 1 m position noise): a follower walled off at
+/// the circle stood off the leader at about r_r, and the noise moved the leader in and
+/// out of r_r from step to step, so its trap window never completed and it stayed 110 m
+/// from its node in every seed. A blocker now counts for `BLOCKER_HOLD` after it was
+/// last within r_r.
+#[test]
+fn sensing_noise_does_not_keep_a_walled_off_robot_from_its_circle_node() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../formation_env/scenarios/ch3_noise_angle.toml");
+    let text = std::fs::read_to_string(path).expect("preset").replace("count = 9", "count = 5");
+    for seed in [0, 1, 2] {
+        let mut s = Sim::from_toml(&text, Some(seed)).expect("scenario");
+        while !s.finished() {
+            s.step(Action::Avf).unwrap();
+        }
+        assert!(s.metrics.reached, "seed {seed}: the leader reaches r_τ");
+        assert!(s.diag.formation_error < 5.0, "seed {seed}: on the circle at the end ({:.1} m)", s.diag.formation_error);
+        assert_eq!(s.metrics.robot_collisions, 0, "seed {seed}");
+    }
+}

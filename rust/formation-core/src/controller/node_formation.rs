@@ -92,7 +92,21 @@ pub struct NodeFormation {
     /// The robot's escape began walled off by robots (case 4, no obstacle in range).
     #[serde(default)]
     walled: Vec<bool>,
+    /// The robot that last walled each robot off (case 4) and when (`BLOCKER_HOLD`).
+    #[serde(default)]
+    blocker_seen: Vec<(u32, f64)>,
 }
+
+/// [choice] A robot walled off in case 4 counts as blocked for this long (s) after the
+/// blocking robot was last within r_r: two robots stand off at about r_r, and sensing
+/// noise moved the blocker in and out of r_r from step to step, restarting the trap
+/// window each time (`ch3_noise_angle` with 5 robots kept one 110 m from its node for
+/// good in 8 of 8 seeds; 2 of 8 with the hold). A second or more also changed runs
+/// without noise (more escapes); 0.3 s left the obstacle sweep as it was.
+const BLOCKER_HOLD: f64 = 0.3;
+
+/// `blocker_seen` when no robot has walled the robot off.
+const NO_BLOCKER: (u32, f64) = (u32::MAX, f64::NEG_INFINITY);
 
 /// What `refresh` and `control` rebuild from nothing on every call. It lives per
 /// thread, not per task: the tasks of a batch then share buffers that stay in cache,
@@ -150,6 +164,7 @@ impl NodeFormation {
             deposed_at: vec![f64::NEG_INFINITY; n],
             escape: EscapeTracker::new(n),
             walled: vec![false; n],
+            blocker_seen: vec![NO_BLOCKER; n],
         }
     }
 
@@ -174,6 +189,7 @@ impl NodeFormation {
     pub fn reset<G: NodeGains>(&mut self, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics) {
         self.escape.reset();
         self.walled.fill(false);
+        self.blocker_seen.fill(NO_BLOCKER);
         self.deposed_at.fill(f64::NEG_INFINITY);
         self.prev_key = None;
         self.current = None;
@@ -266,6 +282,7 @@ impl NodeFormation {
         let mut err_n = 0usize;
         let centre = diag.nodes.iter().fold(Vec2::zeros(), |a, q| a + q) / diag.nodes.len().max(1) as f64;
         self.walled.resize(n, false);
+        self.blocker_seen.resize(n, NO_BLOCKER);
         for i in 0..n {
             self.goals[i] = if !world.alive[i] || i == l {
                 Goal::None
@@ -308,6 +325,18 @@ impl NodeFormation {
                 } else {
                     None
                 };
+                // The blocker of the last `BLOCKER_HOLD` seconds while still in case 4.
+                if let Some(k) = blocker {
+                    self.blocker_seen[i] = (k as u32, world.t);
+                }
+                let (k_seen, t_seen) = self.blocker_seen[i];
+                let blocker = blocker.or_else(|| {
+                    (matches!(g, Goal::PullFree(_))
+                        && world.t - t_seen <= BLOCKER_HOLD
+                        && world.alive[k_seen as usize]
+                        && !self.escape.escaping(k_seen as usize))
+                    .then_some(k_seen as usize)
+                });
                 let near = s.blocked[i] || blocker.is_some();
                 let c = match blocker.filter(|_| !s.blocked[i]) {
                     // Round a blocking robot on the side where the node lies; [choice] on
