@@ -1,6 +1,7 @@
 //! Virtual nodes of the desired shapes, §3.3: row (3.7), centred line (3.9), V-shape
-//! (3.10)–(3.13) with the formation angle φ(t) (3.14), circle around the target
-//! (3.15)–(3.17); their velocities (3.27)–(3.31) and predecessors (Definition 3.6).
+//! (3.10)–(3.13) with the formation angle φ(t) (3.14), circle round the target through
+//! the leader (3.15)–(3.17); their velocities (3.27)–(3.31) and predecessors
+//! (Definition 3.6).
 //! Indices are 0-based: node 0 is node 1 of the source, the leader's own position.
 
 use serde::{Deserialize, Serialize};
@@ -16,7 +17,8 @@ pub enum NodeShape {
     LineCentered { delta: f64 },
     /// (3.10)–(3.13): two arms at ±φ/2 behind the leader.
     V { phi: f64 },
-    /// (3.15)–(3.17): N equal arcs on a circle of `radius` around the target.
+    /// (3.15)–(3.17): N equal arcs on a circle of `radius` through the leader, round
+    /// the target (centred on it unless the radius sits at its floor, `ring_centre`).
     Circle { radius: f64 },
 }
 
