@@ -146,7 +146,13 @@ pub fn place(shape: NodeShape, p_l: Vec2, p_t: Vec2, e: Vec2, d: f64, out: &mut 
 /// left the leader (held at r_τ by (3.44)) inside the ring, r_τ^min − r_τ from node 0
 /// (27 m with 12 robots), and the followers next to it stood off each other for good.
 fn ring_centre(p_l: Vec2, p_t: Vec2, radius: f64, theta0: f64) -> Vec2 {
-    if (p_l - p_t).norm() >= radius { p_t } else { p_l - Vec2::new(theta0.cos(), theta0.sin()) * radius }
+    if at_floor(p_l, p_t, radius) { p_l - Vec2::new(theta0.cos(), theta0.sin()) * radius } else { p_t }
+}
+
+/// The ring is wider than the leader's distance from the target (held at r_τ^min).
+#[inline]
+fn at_floor(p_l: Vec2, p_t: Vec2, radius: f64) -> bool {
+    (p_l - p_t).norm() < radius
 }
 
 /// Bearing θ of the leader seen from the target (3.17); from the heading when they coincide.
@@ -158,7 +164,8 @@ fn bearing(p_l: Vec2, p_t: Vec2, e: Vec2) -> f64 {
 /// Node velocities into `out`: (3.27)–(3.31) `v_j = v_l + δ̇ d_lj n̂_j`, extended by the
 /// turn rate of the heading e, `ω = cross(e, v_t − v_l)/|p_t − p_l|`, which rotates the
 /// whole shape; for the circle `v_j = v_t + ṙ u_j + r θ̇ u_j^⊥` with θ̇, ṙ from the
-/// leader's motion about the target (ṙ = 0 while the radius sits at its floor).
+/// leader's motion about the target, and while the radius sits at its floor (the ring
+/// carried by the leader, `ring_centre`) `v_j = v_l + r θ̇ (u_j^⊥ − u_0^⊥)`.
 /// `delta_rate` is δ̇ (φ̇/2 for the V); `turning` false holds the heading (ω = 0).
 #[allow(clippy::too_many_arguments)]
 pub fn velocities(shape: NodeShape, p_l: Vec2, v_l: Vec2, p_t: Vec2, v_t: Vec2, e: Vec2, d: f64, delta_rate: f64, turning: bool, out: &mut [Vec2]) {
@@ -177,8 +184,8 @@ pub fn velocities(shape: NodeShape, p_l: Vec2, v_l: Vec2, p_t: Vec2, v_t: Vec2, 
             };
             let theta0 = bearing(p_l, p_t, e);
             // At the floor the ring turns about its centre with the leader's bearing rate
-            // and is carried by the leader (node 0 moves with it): v_j = v_l + r θ̇ (u_j^⊥ − u_0^⊥).
-            let floor = d_lt < radius;
+            // and is carried by the leader (node 0 moves with it).
+            let floor = at_floor(p_l, p_t, radius);
             let u0 = Vec2::new(theta0.cos(), theta0.sin());
             for (j, v) in out.iter_mut().enumerate() {
                 let th = theta0 + std::f64::consts::TAU * j as f64 / n as f64;

@@ -526,10 +526,12 @@ pub struct OptionsConfig {
     /// per free node in case 4, moving up from the edge of r_a).
     #[serde(default)]
     pub literal_circle: bool,
-    /// Neighbour links of chapters 4 and 5: true links each robot to every robot within
-    /// r_α as (4.2) prints; false (default, [choice]) only to its Gabriel-graph
-    /// neighbours within r_α, so a crowded swarm does not pull itself together through
-    /// the second neighbours it gains (README "The cooperative law at scale").
+    /// Neighbour links of the cooperative and adaptive laws (ch. 4): true links each
+    /// robot to every robot within r_α as (4.2) prints; false (default, [choice]) keeps
+    /// the repulsion from every robot within the link's zero spacing but the attraction
+    /// beyond it only between Gabriel-graph neighbours, so a crowded swarm does not pull
+    /// itself together through the second neighbours it gains (README "Links of large
+    /// swarms"). The sensor network keeps (5.2) as printed.
     #[serde(default)]
     pub literal_links: bool,
 }
