@@ -78,6 +78,12 @@ pub struct NodeFormation {
     /// `options.literal_circle`: Algorithm 3.1 on the circle as printed.
     #[serde(default)]
     literal_circle: bool,
+    /// `options.literal_at_target`: Algorithm 3.1 as printed for the collinear formation.
+    #[serde(default)]
+    literal_at_target: bool,
+    /// The last refresh placed a V or line whose leader's goal is the target itself.
+    #[serde(default)]
+    at_target: bool,
     /// The leader's speed cap, `options.leader_speed_fraction × robots.max_speed`.
     leader_speed: f64,
     leader: LeaderState,
@@ -155,6 +161,8 @@ impl NodeFormation {
             stall: StallParams { progress: cfg.options.stall_progress, window: cfg.options.stall_window },
             reach_tolerance: cfg.options.reach_tolerance,
             literal_circle: cfg.options.literal_circle,
+            literal_at_target: cfg.options.literal_at_target,
+            at_target: false,
             leader_speed: cfg.options.leader_speed_fraction * cfg.robots.max_speed,
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
@@ -270,7 +278,12 @@ impl NodeFormation {
         // the formation is at rest about its goal: two robots that contend for one node there
         // stay put for good, so one of them is sent on (`assign::claim_nodes`, `spread_case_4`).
         let ring = matches!(shape, NodeShape::Circle { .. });
-        let contend = ring && !self.literal_circle;
+        // [choice] So is the collinear formation (§3.5), whose leader sits on the target
+        // and which travels with it for good: two holders of one node are sent apart
+        // there too, and a robot walled off goes round the robot most in its way.
+        self.at_target = !ring && !self.literal_at_target && gains[l].goal_distance() == 0.0;
+        let at_target = self.at_target;
+        let contend = (ring && !self.literal_circle) || at_target;
         if contend {
             s.claim.clear();
             s.claim.resize(diag.nodes.len(), UNCLAIMED);
@@ -288,11 +301,11 @@ impl NodeFormation {
                 Goal::None
             } else {
                 let fg = gains[i].follower();
-                let contest = contend.then_some(Contest { claim: &s.claim, r_r: fg.collision_radius });
+                let contest = contend.then_some(Contest { claim: &s.claim, r_r: fg.collision_radius, ring });
                 goal(shape, s.nearest[i], &s.free, &diag.nodes, &diag.node_active, &world.est_pos, i, fg.active_radius, contest)
             };
         }
-        if contend {
+        if contend && ring {
             spread_case_4(&mut self.goals, &world.est_pos, &diag.nodes, &s.free, &mut s.claim);
         }
         for i in 0..n {
@@ -316,12 +329,10 @@ impl NodeFormation {
                 // wall off is stuck as behind an obstacle: it escapes round them.
                 let p = world.est_pos[i];
                 let blocker = if matches!(g, Goal::PullFree(_)) {
-                    s.neighbours
-                        .of(i)
-                        .iter()
-                        .map(|&k| k as usize)
-                        .filter(|&k| !self.escape.escaping(k))
-                        .min_by(|&a, &b| (world.est_pos[a] - p).norm().total_cmp(&(world.est_pos[b] - p).norm()))
+                    s.neighbours.of(i).iter().map(|&k| k as usize).filter(|&k| !self.escape.escaping(k)).min_by(|&a, &b| {
+                        let key = |k: usize| if at_target { in_way_rank(p, world.est_pos[k], diag.nodes[j]) } else { (world.est_pos[k] - p).norm() };
+                        key(a).total_cmp(&key(b))
+                    })
                 } else {
                     None
                 };
@@ -344,10 +355,16 @@ impl NodeFormation {
                     // short way to its node (the near robot's side may be the long way).
                     Some(k) => {
                         let around = tangent(unit_from_or(p, world.est_pos[k], vec2(1.0, 0.0)), 1.0);
+                        // [choice] at the target, not the sense that runs into another robot
+                        // within r_r: from the pocket between the leader and its neighbour on
+                        // the formation the node's side can be the neighbour's.
+                        let others = s.neighbours.of(i);
+                        let into = |c: f64| others.iter().any(|&m| m as usize != k && (world.est_pos[m as usize] - p).dot(&(around * c)) > 0.0);
                         let (r, s) = (p - centre, diag.nodes[j] - centre);
                         let sense = r.x * s.y - r.y * s.x;
                         let way = if ring && sense.abs() > 1e-9 { vec2(-r.y, r.x) * sense } else { diag.nodes[j] - p };
-                        if around.dot(&way) >= 0.0 { 1.0 } else { -1.0 }
+                        let c = if around.dot(&way) >= 0.0 { 1.0 } else { -1.0 };
+                        if at_target && into(c) && !into(-c) { -c } else { c }
                     }
                     None => self.turn(i, p, diag.nodes[j], diag.node_vel[j]),
                 };
@@ -545,6 +562,8 @@ impl NodeFormation {
             let (dir, mag) = (&mut diag.rot_dir[i * m..(i + 1) * m], &mut diag.rot_mag[i * m..(i + 1) * m]);
             let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
             let mut uk = Vec2::zeros();
+            // The robot to circle when walled off: the nearest; at the target the most in the way.
+            let in_way = self.goals[i].node().filter(|_| self.at_target).map(|j| diag.nodes[j]);
             let mut closest: Option<(f64, Vec2, Vec2)> = None;
             let mut repel_from = |k: usize| {
                 let q = world.est_pos[k];
@@ -554,8 +573,9 @@ impl NodeFormation {
                 let f_k = repel(dist, away, fg.collision_radius, fg.repel_inverse, fg.repel_linear);
                 uk += f_k - (v - world.est_vel[k]) * fg.repel_damping;
                 // Two escaping robots never circle each other (they would drift off together).
-                if !self.escape.escaping(k) && closest.is_none_or(|(d, _, _)| dist < d) {
-                    closest = Some((dist, away, f_k));
+                let rank = in_way.map_or(dist, |goal| in_way_rank(p, q, goal));
+                if !self.escape.escaping(k) && closest.is_none_or(|(d, _, _)| rank < d) {
+                    closest = Some((rank, away, f_k));
                 }
             };
             if direct {
@@ -575,6 +595,14 @@ impl NodeFormation {
             u[i] = o.f_goal - (v - v_q) * fg.node_damping + a_q + o.u + uk;
         }
     }
+}
+
+/// [choice] How a walled-off follower at `p` of the collinear formation ranks a robot at
+/// `q` as the one to circle (lowest first; the others rank by distance): by the angle
+/// between `q` and its node at `goal` as seen from `p`. Beside the leader its neighbour on
+/// the formation is as near, and circling that one runs into the leader.
+fn in_way_rank(p: Vec2, q: Vec2, goal: Vec2) -> f64 {
+    -unit_from_or(q, p, vec2(1.0, 0.0)).dot(&unit_from_or(goal, p, vec2(1.0, 0.0)))
 }
 
 /// The control that keeps `|v + u dt|` at most `cap` (the leader's speed cap, [choice]).

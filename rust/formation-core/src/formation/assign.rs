@@ -145,6 +145,7 @@ pub fn free_index(shape: NodeShape, nodes: &[Vec2], active: &[bool], settled: &[
 pub struct Contest<'a> {
     pub claim: &'a [u32],
     pub r_r: f64,
+    pub ring: bool,
 }
 
 /// Algorithm 3.1 for follower `i` at `pos[i]` whose `nearest_follower_node` is `nearest`:
@@ -170,9 +171,10 @@ pub fn goal(
     };
     let free_pred = |j: usize| predecessor(shape, n, j).filter(|&q| !active[q]);
     if dist <= r_a {
-        // [choice] on the circle, of two robots within r_a of one node the nearer holds
-        // it and the other goes on to the nearest free node (case 4): both held it
-        // 20 m either side, kept apart by their repulsion, while another node stayed free.
+        // [choice] on the circle and on a line, of two robots within r_a of one node the
+        // nearer holds it and the other goes on to the nearest free node (case 4): both
+        // held it 20 m either side, kept apart by their repulsion, while another node
+        // stayed free.
         let taken = contest.is_some_and(|c| c.claim[jm1] != UNCLAIMED && c.claim[jm1] != i as u32);
         if let Some((jm2, _)) = free.nearest(nodes, p, |k| k != jm1).filter(|_| taken) {
             return Goal::PullFree(jm2);
@@ -182,14 +184,14 @@ pub fn goal(
     // [choice] a free node that a nearer robot within r_r of this one also goes to
     // counts as taken (case 4): both pulled to it, they stop where their repulsion
     // balances the pulls, both outside r_a, and neither ever takes it.
-    let mine = contest.is_none_or(|c| {
+    let mine = contest.filter(|c| c.ring).is_none_or(|c| {
         let k = c.claim[jm1];
         k == UNCLAIMED || k == i as u32 || (pos[k as usize] - p).norm() > c.r_r
     });
     if mine && !active[jm1] {
         // Never up to node 0: it is the leader's (off the leader on a ring wider than r_τ).
         return match free_pred(jm1).filter(|&q| q != 0) {
-            Some(q) if contest.is_some() && dist <= MOVE_UP_BAND * r_a => Goal::MoveUp(q),
+            Some(q) if contest.is_some_and(|c| c.ring) && dist <= MOVE_UP_BAND * r_a => Goal::MoveUp(q),
             _ => Goal::Pull(jm1),
         };
     }
@@ -343,7 +345,7 @@ mod tests {
         claim_nodes(&nearest, 0, 45.0, &mut claim);
         assert_eq!(claim, vec![UNCLAIMED, 3, 1, UNCLAIMED], "the leader claims nothing; the nearer robot claims node 2");
         let f = free(SHAPE, &q, &act, &[false; 4]);
-        let c = |r_r| Some(Contest { claim: &claim, r_r });
+        let c = |r_r| Some(Contest { claim: &claim, r_r, ring: true });
         assert_eq!(goal(SHAPE, nearest[1], &f, &q, &act, &pos, 1, 25.0, c(45.0)), Goal::Pull(2));
         // Within r_r of the claimant the other goes to the nearest other free node ...
         assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, c(50.0)), Goal::PullFree(3));
@@ -372,11 +374,35 @@ mod tests {
         claim_nodes(&nearest, 0, 45.0, &mut claim);
         assert_eq!(claim[3], 1, "the nearer robot claims node 3");
         let f = free(ring, &q, &act, &[false; 9]);
-        let c = Some(Contest { claim: &claim, r_r: 45.0 });
+        let c = Some(Contest { claim: &claim, r_r: 45.0, ring: true });
         assert_eq!(goal(ring, nearest[1], &f, &q, &act, &pos, 1, 25.0, c), Goal::Hold(3));
         assert_eq!(goal(ring, nearest[2], &f, &q, &act, &pos, 2, 25.0, c), Goal::PullFree(8), "the other goes to the free node");
         // As printed, both hold it.
         assert_eq!(goal(ring, nearest[2], &f, &q, &act, &pos, 2, 25.0, None), Goal::Hold(3));
+    }
+
+    #[test]
+    fn off_the_circle_only_the_rule_for_two_holders_applies() {
+        let q = line(5);
+        // Robots 1 and 2 stand 19 m and 20 m either side of node 2 (both within r_a),
+        // robot 3 holds node 1: nodes 3 and 4 are free.
+        let pos = [vec2(0.0, 0.0), q[2] + vec2(0.0, 19.0), q[2] - vec2(0.0, 20.0), q[1], vec2(-150.0, 200.0)];
+        let (mut act, mut nearest, mut claim) = (Vec::new(), Vec::new(), vec![0; 5]);
+        active_nodes(&index(&q), &q, &pos, &[true; 5], 25.0, &mut act, &mut nearest);
+        claim_nodes(&nearest, 0, 45.0, &mut claim);
+        let f = free(SHAPE, &q, &act, &[false; 5]);
+        let c = Some(Contest { claim: &claim, r_r: 45.0, ring: false });
+        assert_eq!(goal(SHAPE, nearest[1], &f, &q, &act, &pos, 1, 25.0, c), Goal::Hold(2));
+        assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, c), Goal::PullFree(3), "the farther holder goes on");
+        assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, None), Goal::Hold(2), "as printed");
+        // Robot 4, far off, has node 3 as its nearest: a claim of node 3 by a robot
+        // within r_r would count on the circle; on a line robot 4 is pulled there (case 3).
+        let mut claim3 = claim.clone();
+        claim3[3] = 2;
+        let near4 = Some((3, (pos[4] - q[3]).norm()));
+        let c3 = |ring| Some(Contest { claim: &claim3, r_r: 300.0, ring });
+        assert_eq!(goal(SHAPE, near4, &f, &q, &act, &pos, 4, 25.0, c3(false)), Goal::Pull(3));
+        assert_eq!(goal(SHAPE, near4, &f, &q, &act, &pos, 4, 25.0, c3(true)), Goal::PullFree(4));
     }
 
     #[test]
@@ -388,7 +414,7 @@ mod tests {
         act[4] = false;
         let f = free(ring, &q, &act, &[false; 9]);
         let at = |r: f64| [q[4] + (q[4] / 65.8) * r];
-        let c = Some(Contest { claim: &[UNCLAIMED; 9], r_r: 45.0 });
+        let c = Some(Contest { claim: &[UNCLAIMED; 9], r_r: 45.0, ring: true });
         // 30 m outside node 4 (free), whose predecessor 3 is free: move up to 3.
         assert_eq!(goal(ring, Some((4, 30.0)), &f, &q, &act, &at(30.0), 0, 25.0, c), Goal::MoveUp(3));
         // Farther than 1.5 r_a: pulled to node 4 (case 3).

@@ -526,6 +526,13 @@ pub struct OptionsConfig {
     /// per free node in case 4, moving up from the edge of r_a).
     #[serde(default)]
     pub literal_circle: bool,
+    /// Node reaching of the collinear formation (§3.5, Algorithm 3.1), whose leader sits
+    /// on the target: true as printed; false (default, spec [choice]) with two followers
+    /// within r_a of one node sent apart and a follower walled off beside the leader
+    /// taken round the robot most in its way, in the sense free of other robots (README
+    /// "Followers in a crowd").
+    #[serde(default)]
+    pub literal_at_target: bool,
     /// Neighbour links of the cooperative and adaptive laws (ch. 4): true links each
     /// robot to every robot within r_α as (4.2) prints; false (default, [choice]) keeps
     /// the repulsion from every robot within the link's zero spacing but the attraction

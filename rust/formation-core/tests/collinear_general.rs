@@ -1,0 +1,69 @@
+//! The collinear formation (§3.5) must form behind a moving target with nothing in the
+//! way, at swarm sizes and starts none of the presets has (drawn from
+//! `examples/obstacle_sweep.rs --controller collinear --kind none`; each case ended the
+//! run unformed with Algorithm 3.1 as printed, `options.literal_at_target = true`).
+
+use formation_core::{Action, Sim};
+
+/// `count` robots of the collinear law spawned as in the sweep (an 80 m box at the
+/// origin, seed `seed`), a target from `target` at `velocity`, chapter-4 speeds, nothing in
+/// the way; `extra` is appended to the file.
+fn run(count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2], extra: &str) -> Sim {
+    let text = format!(
+        "name = \"collinear\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"collinear\"\n[robots]\n\
+         spawn = {{ count = {count}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
+         [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n{extra}",
+        target[0], target[1], velocity[0], velocity[1]
+    );
+    let mut s = Sim::from_toml(&text, Some(seed)).expect("scenario");
+    while !s.finished() {
+        s.step(Action::Avf).unwrap();
+    }
+    s
+}
+
+/// Asserts that each case forms by the end of the run, and stays unformed as printed.
+fn forms_only_with_the_rules(cases: &[(u64, usize, [f64; 2], [f64; 2])], formation: &str) {
+    for &(seed, count, target, velocity) in cases {
+        let s = run(count, seed, target, velocity, formation);
+        let m = &s.metrics;
+        assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
+        assert!(
+            m.final_formation_error < s.config.options.formation_tolerance,
+            "case {seed}: {count} robots end formed (final formation error {:.1} m)",
+            m.final_formation_error
+        );
+        assert_eq!((m.robot_collisions, m.obstacle_penetrations), (0, 0), "case {seed}");
+        let literal = run(count, seed, target, velocity, &format!("[options]\nliteral_at_target = true\n{formation}"));
+        assert!(literal.metrics.final_formation_error > 5.0, "case {seed}: as printed the run ends unformed ({:.1} m)", literal.metrics.final_formation_error);
+    }
+}
+
+/// The sweep's V led from the target. Two followers held one node 20 m either side for
+/// good while another node stayed free (cases 172, 177), or a follower pulled to a node
+/// on the leader's far side was walled off in the pocket between the leader and the
+/// robot beside it, where circling the nearer of the two ran it into the other (cases 3,
+/// 174, 183: 35-53 m mean robot-node error for 1 400 s).
+#[test]
+fn a_v_led_from_the_target_forms_behind_it() {
+    forms_only_with_the_rules(
+        &[
+            (3, 3, [476.5, 80.2], [0.080, -0.412]),
+            (174, 3, [300.1, 78.2], [0.070, 0.347]),
+            (183, 4, [385.7, 205.8], [-0.344, -0.133]),
+            (177, 5, [437.0, 83.4], [0.137, 0.412]),
+            (172, 7, [445.1, -116.8], [0.168, 0.239]),
+        ],
+        "",
+    );
+}
+
+/// The line through the leader at δ_d = π/2 (the presets' "parallel formation"): two
+/// holders of one node (12 of the sweep's 200 such runs ended unformed, none now).
+#[test]
+fn a_line_centred_on_the_leader_forms_behind_the_target() {
+    forms_only_with_the_rules(
+        &[(1, 5, [286.0, 188.0], [0.126, -0.221]), (10, 4, [333.8, -117.7], [-0.285, 0.153])],
+        "[formation]\nshape = \"line_centered\"\nangle = 1.5707963267948966\n",
+    );
+}
