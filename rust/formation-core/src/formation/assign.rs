@@ -171,10 +171,10 @@ pub fn goal(
     };
     let free_pred = |j: usize| predecessor(shape, n, j).filter(|&q| !active[q]);
     if dist <= r_a {
-        // [choice] on the circle and on a line, of two robots within r_a of one node the
-        // nearer holds it and the other goes on to the nearest free node (case 4): both
-        // held it 20 m either side, kept apart by their repulsion, while another node
-        // stayed free.
+        // [choice] on the circle and in the collinear formation, of two robots within r_a
+        // of one node the nearer holds it and the other goes on to the nearest free node
+        // (case 4): both held it 20 m either side, kept apart by their repulsion, while
+        // another node stayed free.
         let taken = contest.is_some_and(|c| c.claim[jm1] != UNCLAIMED && c.claim[jm1] != i as u32);
         if let Some((jm2, _)) = free.nearest(nodes, p, |k| k != jm1).filter(|_| taken) {
             return Goal::PullFree(jm2);
@@ -396,7 +396,7 @@ mod tests {
         assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, c), Goal::PullFree(3), "the farther holder goes on");
         assert_eq!(goal(SHAPE, nearest[2], &f, &q, &act, &pos, 2, 25.0, None), Goal::Hold(2), "as printed");
         // Robot 4, far off, has node 3 as its nearest: a claim of node 3 by a robot
-        // within r_r would count on the circle; on a line robot 4 is pulled there (case 3).
+        // within r_r would count on the circle; off it robot 4 is pulled there (case 3).
         let mut claim3 = claim.clone();
         claim3[3] = 2;
         let near4 = Some((3, (pos[4] - q[3]).norm()));
