@@ -148,20 +148,20 @@ pub(super) fn scan_from(nodes: &[Vec2], from: usize, p: Vec2) -> Option<(usize, 
 }
 
 /// The nearest of the nodes `js` (ascending) to `p`, as `offer` keeps it: the first one
-/// even at a NaN distance, then only a strictly nearer one. Every distance is taken and
-/// the best kept by selects, not branches: which node is nearer is a coin toss, and a
-/// mispredicted branch costs more than a square root.
+/// even at a NaN distance, then only a strictly nearer one. Every squared distance is
+/// taken and the best kept by selects, not branches (which node is nearer is a coin
+/// toss); one square root at the end.
 #[inline]
 fn nearest_of(nodes: &[Vec2], mut js: impl Iterator<Item = usize>, p: Vec2) -> Option<(usize, f64)> {
     let first = js.next()?;
-    let (mut bj, mut bd) = (first, (p - nodes[first]).norm());
+    let (mut bj, mut bd) = (first, (p - nodes[first]).norm_squared());
     for j in js {
-        let d = (p - nodes[j]).norm();
+        let d = (p - nodes[j]).norm_squared();
         let nearer = d < bd;
         bj = if nearer { j } else { bj };
         bd = if nearer { d } else { bd };
     }
-    Some((bj, bd))
+    Some((bj, bd.sqrt()))
 }
 
 /// Offers node j: kept if allowed and nearer than the best so far (ties to the lower index).
