@@ -137,3 +137,26 @@ fn a_formation_gets_past_gaps_and_out_of_u_traps() {
         assert_eq!((m.robot_collisions, m.obstacle_penetrations), (0, 0), "case {seed}: no collision, no contact");
     }
 }
+
+/// A single robot waiting by a wall's end for a target that comes towards it along the
+/// far side: the target closed the distance by itself, so each escape ended after a few
+/// metres, and Table 2.1, evaluated afresh, turned the robot back (case 24: 650 s at the
+/// wall's end, then once round the wall; 143–304 m short at 1500 s). An escape now ends
+/// on the target's distance only once the robot is `trap_progress` closer to it than its
+/// trap point is.
+#[test]
+fn a_robot_leaves_a_wall_when_it_gains_on_the_target_not_when_the_target_comes() {
+    let cases = [
+        (24, [423.2, -240.0], [-0.153, 0.251], [187.1, -162.1, 273.7, -9.3]),
+        (28, [335.1, 176.1], [-0.254, -0.232], [196.7, 49.0, 158.7, 121.2]),
+        (91, [422.4, 69.2], [-0.216, -0.058], [239.2, -47.7, 205.0, 160.7]),
+    ];
+    for (seed, target, velocity, [ax, ay, bx, by]) in cases {
+        let wall = format!("wall = {{ a = [{ax}, {ay}], b = [{bx}, {by}], thickness = 10.0 }}");
+        let mut s = scenario("single", 1, seed, target, velocity, &wall);
+        run(&mut s);
+        let m = &s.metrics;
+        assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
+        assert_eq!(m.obstacle_penetrations, 0, "case {seed}: no contact");
+    }
+}

@@ -45,6 +45,9 @@ pub struct EscapeTracker {
     /// The goal's position when the robot was found trapped (see `observe_goal`).
     #[serde(default)]
     goal0: Vec<Vec2>,
+    /// Where the robot was when it was found trapped (see `observe_goal_from`).
+    #[serde(default)]
+    p0: Vec<Vec2>,
 }
 
 impl EscapeTracker {
@@ -57,6 +60,7 @@ impl EscapeTracker {
             t_near: vec![f64::NEG_INFINITY; n],
             dir: vec![f64::NAN; n],
             goal0: vec![Vec2::zeros(); n],
+            p0: vec![Vec2::zeros(); n],
         }
     }
 
@@ -68,6 +72,7 @@ impl EscapeTracker {
         self.t_near.fill(f64::NEG_INFINITY);
         self.dir.fill(f64::NAN);
         self.goal0.fill(Vec2::zeros());
+        self.p0.fill(Vec2::zeros());
     }
 
     #[inline]
@@ -103,7 +108,7 @@ impl EscapeTracker {
     /// robot would take now) if the robot is found trapped at this step.
     #[allow(clippy::too_many_arguments)]
     pub fn observe_toward(&mut self, i: usize, t: f64, e: f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
-        self.advance(i, t, e, e, speed, near, p, c);
+        self.advance(i, t, e, e, self.e_onset[i], speed, near, p, c);
     }
 
     /// [`EscapeTracker::observe_toward`] for a goal at `goal` now, with goal error
@@ -113,24 +118,52 @@ impl EscapeTracker {
     /// robot follows the obstacle's boundary would otherwise keep it circling for good.
     #[allow(clippy::too_many_arguments)]
     pub fn observe_goal(&mut self, i: usize, t: f64, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
-        if self.goal0.len() != self.escaping.len() {
-            self.goal0.resize(self.escaping.len(), Vec2::zeros());
+        self.observe_goal_in(i, t, None, goal, err, speed, near, p, c);
+    }
+
+    /// [`EscapeTracker::observe_goal`] for a robot at `at` whose goal error `err` is a
+    /// function of robot − goal. [choice] Its escape ends on the goal now only once the
+    /// robot is `trap_progress` closer to it than the point where it was trapped is (the
+    /// Bug2 hit-point rule with a moving goal): a target coming towards a robot waiting
+    /// by a wall's end closed the distance by itself, ended each escape after a few
+    /// metres, and Table 2.1, evaluated afresh, turned the robot back (the single-robot
+    /// law, README "Trap detection and escape").
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe_goal_from(&mut self, i: usize, t: f64, at: Vec2, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
+        self.observe_goal_in(i, t, Some(at), goal, err, speed, near, p, c);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn observe_goal_in(&mut self, i: usize, t: f64, at: Option<Vec2>, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
+        let n = self.escaping.len();
+        if self.goal0.len() != n || self.p0.len() != n {
+            self.goal0.resize(n, Vec2::zeros());
+            self.p0.resize(n, Vec2::zeros());
         }
         let e = err(goal);
         let e_held = if self.escaping[i] { err(self.goal0[i]) } else { e };
-        if self.advance(i, t, e, e_held, speed, near, p, c) {
+        // The trap point's error for the goal now: err(goal + at − p0) = err of p0 − goal.
+        let e_lead = match at {
+            Some(a) if self.escaping[i] => err(goal + (a - self.p0[i])),
+            _ => self.e_onset[i],
+        };
+        if self.advance(i, t, e, e_held, e_lead, speed, near, p, c) {
             self.goal0[i] = goal;
+            self.p0[i] = at.unwrap_or(self.p0[i]);
         }
     }
 
-    /// One step of trap detection; true when robot i is found trapped at this step.
+    /// One step of trap detection; true when robot i is found trapped at this step. An
+    /// escape ends once the goal error `e` is `trap_progress` below `e_lead` (the error
+    /// at the onset, or the trap point's for the goal now), or the held goal's `e_held`
+    /// that much below the onset's.
     #[allow(clippy::too_many_arguments)]
-    fn advance(&mut self, i: usize, t: f64, e: f64, e_held: f64, speed: f64, near: bool, p: &TrapParams, c: f64) -> bool {
+    fn advance(&mut self, i: usize, t: f64, e: f64, e_held: f64, e_lead: f64, speed: f64, near: bool, p: &TrapParams, c: f64) -> bool {
         if near {
             self.t_near[i] = t;
         }
         if self.escaping[i] {
-            if e.min(e_held) < self.e_onset[i] - p.progress || t - self.t_near[i] > p.window {
+            if e < e_lead - p.progress || e_held < self.e_onset[i] - p.progress || t - self.t_near[i] > p.window {
                 self.clear(i, t);
             }
             return false;
@@ -227,5 +260,34 @@ mod tests {
         assert!(by_error.escaping(0), "the goal error alone never ends it");
         let left = left.expect("the held goal ends it");
         assert!((35.0..=35.5).contains(&left), "left at {left} s: 5 m past x = 0 at 1 m/s from t = 30 s");
+    }
+
+    /// A robot trapped at x = 0 that stays there while its goal, 100 m off, comes towards
+    /// it at 1 m/s from t = 30 s: the goal error falls by itself, which ends the escape
+    /// 5 m later; measured from the trap point it ends once the robot itself has moved
+    /// 5 m towards the goal (it sets off at 1 m/s at t = 60 s).
+    #[test]
+    fn an_approaching_goal_ends_the_escape_only_when_the_robot_gains_on_the_trap_point() {
+        let (mut by_error, mut from) = (EscapeTracker::new(1), EscapeTracker::new(1));
+        let (mut left_error, mut left_from) = (None, None);
+        for k in 0..900 {
+            let t = k as f64 * 0.1;
+            let x = if t < 60.0 { 0.0 } else { t - 60.0 };
+            let goal = Vec2::new(100.0 - (t - 30.0).max(0.0), 0.0);
+            let at = Vec2::new(x, 0.0);
+            let err = |g: Vec2| (at - g).norm();
+            by_error.observe_goal(0, t, goal, err, 1.0, true, &P, 1.0);
+            from.observe_goal_from(0, t, at, goal, err, 1.0, true, &P, 1.0);
+            if t > 20.5 && !by_error.escaping(0) && left_error.is_none() {
+                left_error = Some(t);
+            }
+            if t > 20.5 && !from.escaping(0) && left_from.is_none() {
+                left_from = Some(t);
+            }
+        }
+        let left_error = left_error.expect("the goal error ends it");
+        assert!((35.0..=35.5).contains(&left_error), "left at {left_error} s: the goal 5 m nearer by itself");
+        let left_from = left_from.expect("the robot's own progress ends it");
+        assert!((65.0..=65.5).contains(&left_from), "left at {left_from} s: 5 m gained on the trap point");
     }
 }

@@ -150,7 +150,7 @@ impl Law for SingleLaw {
                 let reach = if self.escape.escaping(i) { self.options.escape_reach } else { TRAP_RANGE };
                 let near = obstacle_within(world, p, gains[i].obstacle_range * reach);
                 let c = direction_by_rule(self.options.rule, p, tv.pos, tv.future);
-                self.escape.observe_goal(i, world.t, tv.pos, |g| (p - g).norm(), world.est_vel[i].norm(), near, &self.options.trap, c);
+                self.escape.observe_goal_from(i, world.t, p, tv.pos, |g| (p - g).norm(), world.est_vel[i].norm(), near, &self.options.trap, c);
             }
         }
         for (r, a) in diag.role.iter_mut().zip(&world.alive) {
