@@ -3,29 +3,22 @@
 //! `examples/obstacle_sweep.rs --controller collinear --kind none`; each case ended the
 //! run unformed with Algorithm 3.1 as printed, `options.literal_at_target = true`).
 
-use formation_core::{Action, Sim};
+mod common;
+use common::{run, sweep_case};
+use formation_core::Sim;
 
-/// `count` robots of the collinear law spawned as in the sweep (an 80 m box at the
-/// origin, seed `seed`), a target from `target` at `velocity`, chapter-4 speeds, nothing in
-/// the way; `extra` is appended to the file.
-fn run(count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2], extra: &str) -> Sim {
-    let text = format!(
-        "name = \"collinear\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"collinear\"\n[robots]\n\
-         spawn = {{ count = {count}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
-         [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n{extra}",
-        target[0], target[1], velocity[0], velocity[1]
-    );
-    let mut s = Sim::from_toml(&text, Some(seed)).expect("scenario");
-    while !s.finished() {
-        s.step(Action::Avf).unwrap();
-    }
+/// The sweep's scenario for the collinear law (80 m spawn box), nothing in the way,
+/// `extra` appended, run to the end.
+fn run_case(count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2], extra: &str) -> Sim {
+    let mut s = sweep_case("collinear", count, seed, target, velocity, extra);
+    run(&mut s);
     s
 }
 
 /// Asserts that each case forms by the end of the run, and stays unformed as printed.
 fn forms_only_with_the_rules(cases: &[(u64, usize, [f64; 2], [f64; 2])], formation: &str) {
     for &(seed, count, target, velocity) in cases {
-        let s = run(count, seed, target, velocity, formation);
+        let s = run_case(count, seed, target, velocity, formation);
         let m = &s.metrics;
         assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
         assert!(
@@ -34,7 +27,7 @@ fn forms_only_with_the_rules(cases: &[(u64, usize, [f64; 2], [f64; 2])], formati
             m.final_formation_error
         );
         assert_eq!((m.robot_collisions, m.obstacle_penetrations), (0, 0), "case {seed}");
-        let literal = run(count, seed, target, velocity, &format!("[options]\nliteral_at_target = true\n{formation}"));
+        let literal = run_case(count, seed, target, velocity, &format!("[options]\nliteral_at_target = true\n{formation}"));
         assert!(literal.metrics.final_formation_error > 5.0, "case {seed}: as printed the run ends unformed ({:.1} m)", literal.metrics.final_formation_error);
     }
 }

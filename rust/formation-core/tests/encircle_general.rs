@@ -2,20 +2,13 @@
 //! circle round it (drawn from `examples/obstacle_sweep.rs --kind none`; each case ended
 //! the run unformed before the circle's contention rules of `formation/assign.rs`).
 
-use formation_core::{Action, Sim};
+mod common;
+use common::{run, sweep_case};
+use formation_core::Sim;
 
-/// A V of `count` robots spawned as in the sweep (a box of side 24 √count m, at least
-/// 80 m, at the origin, seed `seed`), a target from `target` at `velocity`, chapter-4
-/// speeds, nothing in the way.
+/// The sweep's scenario for a V (the `shape` law), nothing in the way.
 fn scenario(count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2]) -> Sim {
-    let half = (12.0 * (count as f64).sqrt()).max(40.0);
-    let text = format!(
-        "name = \"encircle\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"shape\"\n[robots]\n\
-         spawn = {{ count = {count}, min = [-{half:.1}, -{half:.1}], max = [{half:.1}, {half:.1}], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
-         [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n",
-        target[0], target[1], velocity[0], velocity[1]
-    );
-    Sim::from_toml(&text, Some(seed)).expect("scenario")
+    sweep_case("shape", count, seed, target, velocity, "")
 }
 
 /// Two followers pulled to one free node of the circle stopped where their repulsion
@@ -34,9 +27,7 @@ fn two_robots_never_hold_up_the_circle_by_contending_for_one_node() {
     ];
     for (seed, count, target, velocity) in cases {
         let mut s = scenario(count, seed, target, velocity);
-        while !s.finished() {
-            s.step(Action::Avf).unwrap();
-        }
+        run(&mut s);
         let m = &s.metrics;
         assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
         assert!(
@@ -60,9 +51,7 @@ fn circles_wider_than_r_tau_close_round_the_leader() {
         [(0, [386.3, 109.3], [0.109, 0.305]), (1, [286.0, 188.0], [0.126, -0.221]), (3, [476.5, 80.2], [0.080, -0.412]), (5, [384.9, -105.5], [0.099, -0.177])];
     for (seed, target, velocity) in cases {
         let mut s = scenario(12, seed, target, velocity);
-        while !s.finished() {
-            s.step(Action::Avf).unwrap();
-        }
+        run(&mut s);
         let m = &s.metrics;
         assert!(m.reached, "case {seed}: reaches the target (final error {:.0} m)", m.final_tracking_error);
         assert!(s.diag.formation_error < 5.0, "case {seed}: on the circle at the end ({:.1} m)", s.diag.formation_error);
@@ -83,9 +72,7 @@ fn sensing_noise_does_not_keep_a_walled_off_robot_from_its_circle_node() {
     let text = std::fs::read_to_string(path).expect("preset").replace("count = 9", "count = 5");
     for seed in [0, 1, 2] {
         let mut s = Sim::from_toml(&text, Some(seed)).expect("scenario");
-        while !s.finished() {
-            s.step(Action::Avf).unwrap();
-        }
+        run(&mut s);
         assert!(s.metrics.reached, "seed {seed}: the leader reaches r_τ");
         assert!(s.diag.formation_error < 5.0, "seed {seed}: on the circle at the end ({:.1} m)", s.diag.formation_error);
         assert_eq!(s.metrics.robot_collisions, 0, "seed {seed}");

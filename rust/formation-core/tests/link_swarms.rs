@@ -4,27 +4,14 @@
 //! obstacle cases are from `examples/obstacle_sweep.rs --robots 25`, each one that the
 //! literal links failed (short of the target).
 
-use formation_core::{Action, Sim};
+mod common;
+use common::{run, sweep_case};
+use formation_core::Sim;
 
-/// `count` robots spawned as in the sweep (a box of side 24 √count m, at least 80 m, at
-/// the origin, seed `seed`), a target from `target` at `velocity`, obstacle tables, and
-/// extra TOML.
+/// The sweep's scenario with obstacle tables and extra TOML.
 fn scenario(controller: &str, count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2], obstacles: &[&str], extra: &str) -> Sim {
-    let half = (12.0 * (count as f64).sqrt()).max(40.0);
     let tables: String = obstacles.iter().map(|o| format!("[[obstacles]]\n{o}\n")).collect();
-    let text = format!(
-        "name = \"link_swarm\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"{controller}\"\n[robots]\n\
-         spawn = {{ count = {count}, min = [-{half:.1}, -{half:.1}], max = [{half:.1}, {half:.1}], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
-         [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n{tables}{extra}\n",
-        target[0], target[1], velocity[0], velocity[1]
-    );
-    Sim::from_toml(&text, Some(seed)).expect("scenario")
-}
-
-fn run(sim: &mut Sim) {
-    while !sim.finished() {
-        sim.step(Action::Avf).unwrap();
-    }
+    sweep_case(controller, count, seed, target, velocity, &format!("{tables}{extra}"))
 }
 
 type Case = (&'static str, u64, [f64; 2], [f64; 2], &'static [&'static str]);

@@ -1,29 +1,13 @@
 //! Walls and U's that no preset has, between a swarm and a target that keeps moving
 //! (drawn from a sweep of random geometries; each case failed before the rule it tests).
 
-use formation_core::{Action, Sim};
+mod common;
+use common::{run, sweep_case};
+use formation_core::Sim;
 
-/// A swarm of `count` robots spawned in an 80 m box at the origin (seed `seed`), a
-/// target from `target` at `velocity`, one obstacle table, chapter-4 speeds.
+/// The sweep's scenario (80 m spawn box) with one obstacle table.
 fn scenario(controller: &str, count: usize, seed: u64, target: [f64; 2], velocity: [f64; 2], obstacle: &str) -> Sim {
-    let text = format!(
-        "name = \"general\"\ndt = 0.1\nduration = 1500.0\ncontroller = \"{controller}\"\n[robots]\n\
-         spawn = {{ count = {count}, min = [-40.0, -40.0], max = [40.0, 40.0], min_separation = 15.0 }}\nmax_speed = 2.0\nmax_accel = 20.0\n\
-         [[targets]]\nstart = [{}, {}]\nvelocity = [{}, {}]\n[[obstacles]]\n{obstacle}\n",
-        target[0], target[1], velocity[0], velocity[1]
-    );
-    Sim::from_toml(&text, Some(seed)).expect("scenario")
-}
-
-/// Runs to the end; returns the number of leader changes.
-fn run(sim: &mut Sim) -> usize {
-    let (mut changes, mut last) = (0, sim.diag.leader);
-    while !sim.finished() {
-        sim.step(Action::Avf).unwrap();
-        changes += usize::from(sim.diag.leader != last);
-        last = sim.diag.leader;
-    }
-    changes
+    sweep_case(controller, count, seed, target, velocity, &format!("[[obstacles]]\n{obstacle}"))
 }
 
 /// A target moving away about as fast as a robot following an obstacle's boundary gets

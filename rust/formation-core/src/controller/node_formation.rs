@@ -81,9 +81,6 @@ pub struct NodeFormation {
     /// `options.literal_at_target`: Algorithm 3.1 as printed for the collinear formation.
     #[serde(default)]
     literal_at_target: bool,
-    /// The last refresh placed a V or line whose leader's goal is the target itself.
-    #[serde(default)]
-    at_target: bool,
     /// The leader's speed cap, `options.leader_speed_fraction × robots.max_speed`.
     leader_speed: f64,
     leader: LeaderState,
@@ -162,7 +159,6 @@ impl NodeFormation {
             reach_tolerance: cfg.options.reach_tolerance,
             literal_circle: cfg.options.literal_circle,
             literal_at_target: cfg.options.literal_at_target,
-            at_target: false,
             leader_speed: cfg.options.leader_speed_fraction * cfg.robots.max_speed,
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
@@ -174,6 +170,12 @@ impl NodeFormation {
             walled: vec![false; n],
             blocker_seen: vec![NO_BLOCKER; n],
         }
+    }
+
+    /// The rules for the collinear formation apply: a V or line whose leader's goal is the
+    /// target itself (not on the circle, not `literal_at_target`).
+    fn at_target<G: NodeGains>(&self, leader: &G) -> bool {
+        !matches!(self.current, Some(NodeShape::Circle { .. })) && !self.literal_at_target && leader.goal_distance() == 0.0
     }
 
     pub fn leader(&self) -> Option<usize> {
@@ -281,8 +283,7 @@ impl NodeFormation {
         // [choice] So is the collinear formation (§3.5), whose leader sits on the target
         // and which travels with it for good: two holders of one node are sent apart
         // there too, and a robot walled off goes round the robot most in its way.
-        self.at_target = !ring && !self.literal_at_target && gains[l].goal_distance() == 0.0;
-        let at_target = self.at_target;
+        let at_target = self.at_target(&gains[l]);
         let contend = (ring && !self.literal_circle) || at_target;
         if contend {
             s.claim.clear();
@@ -517,6 +518,7 @@ impl NodeFormation {
             return;
         };
         let l = leader.expect("checked");
+        let at_target = self.at_target(&gains[l]);
         // A small swarm scans for each robot's neighbours directly (the same robots in
         // the same order as the lists): in a batch, the lists kept from `refresh` are
         // gone by the time a task acts again.
@@ -563,7 +565,7 @@ impl NodeFormation {
             let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
             let mut uk = Vec2::zeros();
             // The robot to circle when walled off: the nearest; at the target the most in the way.
-            let in_way = self.goals[i].node().filter(|_| self.at_target).map(|j| diag.nodes[j]);
+            let in_way = self.goals[i].node().filter(|_| at_target).map(|j| diag.nodes[j]);
             let mut closest: Option<(f64, Vec2, Vec2)> = None;
             let mut repel_from = |k: usize| {
                 let q = world.est_pos[k];
