@@ -39,6 +39,8 @@ pub struct Avoidance {
     pub f_goal: Vec2,
     /// Some obstacle is within r_β.
     pub near: bool,
+    /// The rotational part of `u` (the `f^or` terms), already summed into it.
+    pub rotate: Vec2,
 }
 
 /// `u^o` of a robot at sensed state `(p, v)` whose goal attraction is `f_goal` (`f^t`
@@ -94,6 +96,7 @@ pub fn avoid_obstacles_turning(
         }
     }
     let mut u = Vec2::zeros();
+    let mut rotate = Vec2::zeros();
     let mut near = false;
     rot_dir.fill(0);
     rot_mag.fill(0.0);
@@ -107,6 +110,7 @@ pub fn avoid_obstacles_turning(
             near = true;
             let term = obstacle_term(&contact, f_goal, c, a.r_beta, a.k1, a.k2, a.rotation.as_ref(), trapped);
             u += term.repel + term.rotate - (v - obstacle.velocity) * a.k_v;
+            rotate += term.rotate;
             rot_mag[o] = term.magnitude;
         } else if follow == Some(o) {
             let rp = a.rotation.as_ref().expect("escaping implies a rotational field");
@@ -114,6 +118,7 @@ pub fn avoid_obstacles_turning(
             let n_or = tangent(contact.normal, c);
             let w = magnitude(f_goal + f_op, contact.normal, n_or, rp, true);
             u += f_op + n_or * w - (v - obstacle.velocity) * a.k_v;
+            rotate += n_or * w;
             rot_mag[o] = w;
         } else {
             continue;
@@ -122,7 +127,7 @@ pub fn avoid_obstacles_turning(
             rot_dir[o] = c as i8;
         }
     }
-    Avoidance { u, f_goal, near }
+    Avoidance { u, f_goal, near, rotate }
 }
 
 /// The obstacle with the smallest clearance from `p`, with that clearance.

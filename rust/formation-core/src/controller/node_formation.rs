@@ -81,6 +81,9 @@ pub struct NodeFormation {
     /// `options.literal_at_target`: Algorithm 3.1 as printed for the collinear formation.
     #[serde(default)]
     literal_at_target: bool,
+    /// `options.literal_push`: the rotational push never gives way to robots.
+    #[serde(default)]
+    literal_push: bool,
     /// The leader's speed cap, `options.leader_speed_fraction × robots.max_speed`.
     leader_speed: f64,
     leader: LeaderState,
@@ -159,6 +162,7 @@ impl NodeFormation {
             reach_tolerance: cfg.options.reach_tolerance,
             literal_circle: cfg.options.literal_circle,
             literal_at_target: cfg.options.literal_at_target,
+            literal_push: cfg.options.literal_push,
             leader_speed: cfg.options.leader_speed_fraction * cfg.robots.max_speed,
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
@@ -228,10 +232,7 @@ impl NodeFormation {
         };
         let tv_future = TargetView::first(world, self.options.horizon).expect("present");
         s.blocked.clear();
-        s.blocked.resize(n, false);
-        for i in 0..n {
-            s.blocked[i] = world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].obstacle_range());
-        }
+        s.blocked.extend((0..n).map(|i| world.alive[i] && obstacle_within(world, world.est_pos[i], gains[i].obstacle_range())));
         if advance {
             let (hindered, e) = match self.leader.leader {
                 Some(l) if world.alive[l] => {
@@ -255,10 +256,7 @@ impl NodeFormation {
             // [choice] a leader deposed for being hindered is not re-elected within
             // `stall_window` seconds, so the role does not bounce at an obstacle.
             s.bar.clear();
-            s.bar.resize(n, false);
-            for i in 0..n {
-                s.bar[i] = s.blocked[i] || world.t - self.deposed_at[i] < self.stall.window;
-            }
+            s.bar.extend(s.blocked.iter().zip(&self.deposed_at).map(|(&b, &t)| b || world.t - t < self.stall.window));
             if let Some(old) = self.leader.hand_over(&world.est_pos, &world.alive, &s.bar, tv.pos, hindered, e, world.t) {
                 self.escape.clear(old, world.t);
                 if hindered {
@@ -542,7 +540,10 @@ impl NodeFormation {
                 let c = self.escape.direction(i).unwrap_or_else(|| direction_by_rule(avoid.rule, p, tv.pos, tv.future));
                 let (dir, mag) = (&mut diag.rot_dir[i * m..(i + 1) * m], &mut diag.rot_mag[i * m..(i + 1) * m]);
                 let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
-                let ul = o.f_goal - (v - tv.vel) * g.leader_damping() + tv.acc + o.u;
+                let r_y = g.follower().collision_radius * YIELD_FRACTION;
+                let give = !self.literal_push && gives_way(o.rotate, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
+                let u_o = if give { o.u - o.rotate } else { o.u };
+                let ul = o.f_goal - (v - tv.vel) * g.leader_damping() + tv.acc + u_o;
                 u[i] = cap_speed(ul, v, self.leader_speed, world.spec.dt);
                 continue;
             }
@@ -590,11 +591,57 @@ impl NodeFormation {
             // [choice] escaping in case 4 with no obstacle in range: circle the nearest
             // robot with the Algorithm 2.1 fallback, as round an obstacle.
             let walled = matches!(self.goals[i], Goal::PullFree(_)) && self.escape.escaping(i) && !o.near;
-            if let (true, Some(rp), Some((_, away, f_k))) = (walled, avoid.rotation.as_ref(), closest) {
-                let n_or = tangent(away, c);
-                uk += n_or * magnitude(o.f_goal + f_k, away, n_or, rp, true);
+            let circle = match (walled, avoid.rotation.as_ref(), closest) {
+                (true, Some(rp), Some((_, away, f_k))) => {
+                    let n_or = tangent(away, c);
+                    Some(n_or * magnitude(o.f_goal + f_k, away, n_or, rp, true))
+                }
+                _ => None,
+            };
+            let r_y = fg.collision_radius * YIELD_FRACTION;
+            let push = o.rotate + circle.unwrap_or_else(Vec2::zeros);
+            let give = !self.literal_push && gives_way(push, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
+            let (u_o, uk) = if give { (o.u - o.rotate, uk) } else { (o.u, circle.map_or(uk, |w| uk + w)) };
+            u[i] = o.f_goal - (v - v_q) * fg.node_damping + a_q + u_o + uk;
+        }
+    }
+}
+
+/// [choice] A robot's rotational push (round an obstacle, or round the robot that walls
+/// it off) gives way to the robots within this fraction of r_r: it is dropped while one
+/// of them lies in its direction and is closing in. The push takes the Algorithm 2.1
+/// fallback magnitude, several times the (3.37) repulsion at any distance, so two robots
+/// following one boundary in opposite senses drove into each other.
+pub const YIELD_FRACTION: f64 = 1.0 / 3.0;
+
+/// True if `push` at a robot at `(p, v)` points towards one of the robots `near`
+/// reports (sensed position and velocity) and that robot is closing in.
+fn gives_way(push: Vec2, p: Vec2, v: Vec2, near: impl FnOnce(&mut dyn FnMut(Vec2, Vec2))) -> bool {
+    // Most robots have no push (no obstacle in range, not walled off): no scan.
+    if push == Vec2::zeros() {
+        return false;
+    }
+    let mut yes = false;
+    near(&mut |q: Vec2, v_q: Vec2| {
+        let towards = q - p;
+        yes |= push.dot(&towards) > 0.0 && (v - v_q).dot(&towards) > 0.0;
+    });
+    yes
+}
+
+/// Calls `f` with the sensed position of every alive robot within `r` of robot `i`,
+/// ascending by index (a direct scan in a small swarm, else `i`'s neighbour list,
+/// which holds every robot within its r_r ≥ r).
+fn near_robots(neighbours: &mut Neighbours, direct: bool, world: &World, i: usize, r: f64, f: &mut dyn FnMut(Vec2, Vec2)) {
+    let p = world.est_pos[i];
+    if direct {
+        scan(&world.est_pos, &world.alive, i, r, |k, _| f(world.est_pos[k], world.est_vel[k]));
+    } else {
+        for &k in neighbours.of(i) {
+            let q = world.est_pos[k as usize];
+            if (q - p).norm_squared() <= r * r {
+                f(q, world.est_vel[k as usize]);
             }
-            u[i] = o.f_goal - (v - v_q) * fg.node_damping + a_q + o.u + uk;
         }
     }
 }
@@ -616,8 +663,25 @@ fn cap_speed(u: Vec2, v: Vec2, cap: f64, dt: f64) -> Vec2 {
 
 #[cfg(test)]
 mod tests {
+    use super::gives_way;
     use crate::controller::Role;
+    use crate::math::{Vec2, vec2};
     use crate::{Action, Sim};
+
+    /// The push gives way to a robot in its direction that is closing in, and to no other.
+    #[test]
+    fn a_push_gives_way_only_to_a_robot_ahead_closing_in() {
+        let (p, v, push) = (vec2(0.0, 0.0), vec2(2.0, 0.0), vec2(1500.0, 0.0));
+        let one = |q: Vec2, v_q: Vec2| move |f: &mut dyn FnMut(Vec2, Vec2)| f(q, v_q);
+        assert!(gives_way(push, p, v, one(vec2(10.0, 3.0), vec2(-2.0, 0.0))), "head on");
+        assert!(gives_way(push, p, v, one(vec2(10.0, 0.0), vec2(1.0, 0.0))), "ahead, slower");
+        assert!(!gives_way(push, p, v, one(vec2(10.0, 0.0), vec2(2.5, 0.0))), "ahead, pulling away");
+        assert!(!gives_way(push, p, v, one(vec2(-10.0, 0.0), vec2(2.0, 0.0))), "behind, following");
+        assert!(!gives_way(-push, p, v, one(vec2(10.0, 0.0), vec2(-2.0, 0.0))), "the push points away");
+        let mut asked = false;
+        assert!(!gives_way(Vec2::zeros(), p, v, |_: &mut dyn FnMut(Vec2, Vec2)| asked = true));
+        assert!(!asked, "no push, no scan");
+    }
 
     /// The deadlock of ch3_noise_angle after the switch to the circle: seven robots hold
     /// nodes 0-6 of the ring of nine (r_τ^min = 65.8 m), the two others stand outside it

@@ -533,6 +533,12 @@ pub struct OptionsConfig {
     /// "Followers in a crowd").
     #[serde(default)]
     pub literal_at_target: bool,
+    /// The rotational push of the formation laws (ch. 3: round an obstacle, or round the
+    /// robot walling a follower off): true summed into `u` always, as (3.2) prints;
+    /// false (default, spec [choice]) dropped while a robot within r_r/3 lies in its
+    /// direction and is closing in (README "Giving way").
+    #[serde(default)]
+    pub literal_push: bool,
     /// Neighbour links of the cooperative and adaptive laws (ch. 4): true links each
     /// robot to every robot within r_α as (4.2) prints; false (default, [choice]) keeps
     /// the repulsion from every robot within the link's zero spacing but the attraction

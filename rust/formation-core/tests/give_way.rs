@@ -1,0 +1,37 @@
+//! Robots following a boundary in opposite senses in larger swarms of the sweep
+//! (`examples/obstacle_sweep.rs --robots 20`): each pushed round the wall, or round the
+//! robot walling it off, with the Algorithm 2.1 fallback magnitude (several times the
+//! (3.37) repulsion at any distance), and the two drove into each other (before the
+//! push gave way, `node_formation::YIELD_FRACTION`, each of these runs had a collision:
+//! head on at 4 m/s, down to 1.3 m; `options.literal_push = true` still does). Now each
+//! reaches, with no collision and no contact.
+
+mod common;
+
+use common::{run, sweep_case};
+
+fn wall(a: [f64; 2], b: [f64; 2]) -> String {
+    format!("[[obstacles]]\nwall = {{ a = [{}, {}], b = [{}, {}], thickness = 10.0 }}\n", a[0], a[1], b[0], b[1])
+}
+
+#[test]
+fn robots_meeting_head_on_round_an_obstacle_give_way() {
+    let u = "[[obstacles]]\nu_shape = { center = [183.3, -74.9], width = 185.5, depth = 79.2, thickness = 10.0, opening = \"west\" }\n";
+    let cases = [
+        ("shape", 18, [311.2, 80.6], [0.173, 0.227], wall([166.9, -158.0], [108.3, 68.2])),
+        ("shape", 31, [270.6, 156.8], [0.362, 0.128], wall([141.1, 16.9], [89.9, 105.1])),
+        ("shape", 31, [270.6, 156.8], [0.362, 0.128], wall([148.3, 4.5], [86.6, 110.9]) + &wall([65.0, 148.1], [-31.0, 313.9])),
+        ("collinear", 37, [325.0, -116.7], [0.044, -0.272], u.to_string()),
+    ];
+    for (law, seed, target, velocity, tables) in cases {
+        let mut s = sweep_case(law, 20, seed, target, velocity, &tables);
+        run(&mut s);
+        let m = &s.metrics;
+        assert!(m.reached, "{law} case {seed}: reaches (final error {:.0} m)", m.final_tracking_error);
+        assert_eq!(m.robot_collisions, 0, "{law} case {seed}: no collision (closest pair {:.2} m)", m.min_robot_distance);
+        assert_eq!(m.obstacle_penetrations, 0, "{law} case {seed}: no contact");
+        let mut literal = sweep_case(law, 20, seed, target, velocity, &format!("[options]\nliteral_push = true\n{tables}"));
+        run(&mut literal);
+        assert!(literal.metrics.robot_collisions > 0, "{law} case {seed}: the push as printed collides");
+    }
+}
