@@ -1,3 +1,6 @@
+//! The rotational push giving way (README "Giving way"), on runs of the sweep that
+//! collided or touched a wall with the pushes summed as printed.
+//!
 //! Robots following a boundary in opposite senses in larger swarms of the sweep
 //! (`examples/obstacle_sweep.rs --robots 20`): each pushed round the wall, or round the
 //! robot walling it off, with the Algorithm 2.1 fallback magnitude (several times the
@@ -34,4 +37,20 @@ fn robots_meeting_head_on_round_an_obstacle_give_way() {
         run(&mut literal);
         assert!(literal.metrics.robot_collisions > 0, "{law} case {seed}: the push as printed collides");
     }
+}
+
+/// A V of 5 robots at a U (sweep U case 1): with the turns summed as printed, followers
+/// in the U's inner corner turned round the arm and the back wall at once and one
+/// touched the U at 293 s. At a concave corner the turn into the other obstacle is
+/// dropped (`avoid_obstacles::rotates_into_another`).
+#[test]
+fn a_robot_at_the_corner_of_a_u_turns_out_of_it() {
+    let u = "[[obstacles]]\nu_shape = { center = [229.5, 77.9], width = 134.5, depth = 128.1, thickness = 10.0, opening = \"west\" }\n";
+    let mut s = sweep_case("shape", 5, 1, [286.0, 188.0], [0.126, -0.221], u);
+    run(&mut s);
+    assert!(s.metrics.reached);
+    assert_eq!((s.metrics.robot_collisions, s.metrics.obstacle_penetrations), (0, 0), "no collision, no contact");
+    let mut literal = sweep_case("shape", 5, 1, [286.0, 188.0], [0.126, -0.221], &format!("[options]\nliteral_push = true\n{u}"));
+    run(&mut literal);
+    assert!(literal.metrics.obstacle_penetrations > 0, "the turns summed as printed touch the wall");
 }

@@ -7,7 +7,7 @@ use crate::field::repel::repulsion_magnitude;
 use crate::field::rotate_around_obstacle::{RotationParams, direction_by_rule, magnitude, obstacle_term, tangent};
 use crate::math::Vec2;
 use crate::scenario::RotationRule;
-use crate::world::World;
+use crate::world::{Contact, World};
 
 use super::target_view::TargetView;
 
@@ -27,6 +27,8 @@ pub struct AvoidParams {
     pub trap_speed: f64,
     /// How far (× r_β) an escaping robot keeps hold of the obstacle it follows.
     pub escape_reach: f64,
+    /// False (`options.literal_push`): every rotational term is summed, as (2.17) prints.
+    pub give_way: bool,
 }
 
 /// The obstacle part of one robot's control.
@@ -108,7 +110,11 @@ pub fn avoid_obstacles_turning(
         let contact = world.contact(o, p);
         if contact.clearance <= a.r_beta {
             near = true;
-            let term = obstacle_term(&contact, f_goal, c, a.r_beta, a.k1, a.k2, a.rotation.as_ref(), trapped);
+            let mut term = obstacle_term(&contact, f_goal, c, a.r_beta, a.k1, a.k2, a.rotation.as_ref(), trapped);
+            if a.give_way && rotates_into_another(world, p, o, &contact, term.rotate, a) {
+                term.rotate = Vec2::zeros();
+                term.magnitude = 0.0;
+            }
             u += term.repel + term.rotate - (v - obstacle.velocity) * a.k_v;
             rotate += term.rotate;
             rot_mag[o] = term.magnitude;
@@ -128,6 +134,22 @@ pub fn avoid_obstacles_turning(
         }
     }
     Avoidance { u, f_goal, near, rotate }
+}
+
+/// [choice] At a concave corner the turn round one obstacle points into the other: true
+/// if `rotate`, the term of obstacle `o` (contact `c_o`), points within α_d of the
+/// direction to another obstacle in r_β no farther than `o`. That term is dropped and
+/// the other's, with the same sense, leads out of the corner; summed, the turn round an
+/// arm of a U drove an escaping robot into the back wall (README "Giving way").
+fn rotates_into_another(world: &World, p: Vec2, o: usize, c_o: &Contact, rotate: Vec2, a: &AvoidParams) -> bool {
+    let Some(rp) = a.rotation.as_ref().filter(|_| rotate != Vec2::zeros()) else {
+        return false;
+    };
+    let within = rp.alpha_d.cos() * rotate.norm();
+    world.obstacles_near(p, a.r_beta).any(|q| {
+        let c_q = world.contact(q, p);
+        q != o && c_q.clearance <= a.r_beta && c_q.clearance <= c_o.clearance && -rotate.dot(&c_q.normal) > within
+    })
 }
 
 /// The obstacle with the smallest clearance from `p`, with that clearance.
@@ -161,4 +183,45 @@ pub fn nearest_within(world: &World, p: Vec2, reach: f64) -> Option<(usize, f64)
 /// True if some obstacle is within `r_beta` of `p` (the set N^β of (2.18) is not empty).
 pub fn obstacle_within(world: &World, p: Vec2, r_beta: f64) -> bool {
     world.obstacles_near(p, r_beta).any(|o| world.contact(o, p).clearance <= r_beta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Sim;
+    use crate::field::rotate_around_obstacle::RotationParams;
+    use crate::math::vec2;
+
+    /// A robot in the corner of two walls (A along y = 0, B along x = 0, both 10 m thick)
+    /// turning clockwise: round B the turn points down into A, round A along A out of the
+    /// corner. Only A's turn is kept; summed (`give_way = false`) both are.
+    #[test]
+    fn at_a_concave_corner_the_turn_into_the_other_wall_is_dropped() {
+        let text = "name = \"corner\"\nduration = 10.0\ncontroller = \"single\"\n[robots]\npositions = [[20.0, 18.0]]\n\
+                    [[targets]]\nstart = [-300.0, -300.0]\n[[obstacles]]\nwall = { a = [0.0, 0.0], b = [200.0, 0.0], thickness = 10.0 }\n\
+                    [[obstacles]]\nwall = { a = [0.0, 0.0], b = [0.0, 200.0], thickness = 10.0 }\n";
+        let sim = Sim::from_toml(text, None).expect("scenario");
+        let w = &sim.world;
+        let (p, f_goal) = (vec2(20.0, 18.0), vec2(-6.0, -6.0));
+        let mut a = AvoidParams {
+            r_beta: 30.0,
+            k1: 90.0,
+            k2: 15.0,
+            k_v: 1.4,
+            rotation: Some(RotationParams::CHAPTER_2),
+            rule: RotationRule::Clockwise,
+            trap_speed: 0.5,
+            escape_reach: 1.5,
+            give_way: true,
+        };
+        let (mut dir, mut mag) = ([0i8; 2], [0.0; 2]);
+        let kept = avoid_obstacles_turning(w, p, Vec2::zeros(), f_goal, 1.0, &a, true, &mut dir, &mut mag);
+        assert!(mag[0] > 0.0 && mag[1] == 0.0, "A's turn kept, B's dropped: {mag:?}");
+        assert!(kept.rotate.x > 0.0 && kept.rotate.y.abs() < 1e-9, "out of the corner along A: {:?}", kept.rotate);
+        a.give_way = false;
+        let summed = avoid_obstacles_turning(w, p, Vec2::zeros(), f_goal, 1.0, &a, true, &mut dir, &mut mag);
+        assert!(mag[0] > 0.0 && mag[1] > 0.0, "both turns summed: {mag:?}");
+        assert!(summed.rotate.y < 0.0, "down into A: {:?}", summed.rotate);
+        assert!(((kept.u - kept.rotate) - (summed.u - summed.rotate)).norm() < 1e-9, "the repulsion is the same");
+    }
 }

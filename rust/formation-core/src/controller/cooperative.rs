@@ -77,6 +77,7 @@ impl CooperativeGains {
             rule: o.rule,
             trap_speed: o.trap.speed,
             escape_reach: o.escape_reach,
+            give_way: !o.literal_push,
         }
     }
 }

@@ -81,9 +81,6 @@ pub struct NodeFormation {
     /// `options.literal_at_target`: Algorithm 3.1 as printed for the collinear formation.
     #[serde(default)]
     literal_at_target: bool,
-    /// `options.literal_push`: the rotational push never gives way to robots.
-    #[serde(default)]
-    literal_push: bool,
     /// The leader's speed cap, `options.leader_speed_fraction × robots.max_speed`.
     leader_speed: f64,
     leader: LeaderState,
@@ -162,7 +159,6 @@ impl NodeFormation {
             reach_tolerance: cfg.options.reach_tolerance,
             literal_circle: cfg.options.literal_circle,
             literal_at_target: cfg.options.literal_at_target,
-            literal_push: cfg.options.literal_push,
             leader_speed: cfg.options.leader_speed_fraction * cfg.robots.max_speed,
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
@@ -541,7 +537,7 @@ impl NodeFormation {
                 let (dir, mag) = (&mut diag.rot_dir[i * m..(i + 1) * m], &mut diag.rot_mag[i * m..(i + 1) * m]);
                 let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
                 let r_y = g.follower().collision_radius * YIELD_FRACTION;
-                let give = !self.literal_push && gives_way(o.rotate, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
+                let give = !self.options.literal_push && gives_way(o.rotate, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
                 let u_o = if give { o.u - o.rotate } else { o.u };
                 let ul = o.f_goal - (v - tv.vel) * g.leader_damping() + tv.acc + u_o;
                 u[i] = cap_speed(ul, v, self.leader_speed, world.spec.dt);
@@ -600,7 +596,7 @@ impl NodeFormation {
             };
             let r_y = fg.collision_radius * YIELD_FRACTION;
             let push = o.rotate + circle.unwrap_or_else(Vec2::zeros);
-            let give = !self.literal_push && gives_way(push, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
+            let give = !self.options.literal_push && gives_way(push, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
             let (u_o, uk) = if give { (o.u - o.rotate, uk) } else { (o.u, circle.map_or(uk, |w| uk + w)) };
             u[i] = o.f_goal - (v - v_q) * fg.node_damping + a_q + u_o + uk;
         }

@@ -87,6 +87,7 @@ macro_rules! formation_node_gains {
                 rule: o.rule,
                 trap_speed: o.trap.speed,
                 escape_reach: o.escape_reach,
+                give_way: !o.literal_push,
             }
         }
 

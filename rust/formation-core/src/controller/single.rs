@@ -61,6 +61,7 @@ impl SingleGains {
             rule: o.rule,
             trap_speed: o.trap.speed,
             escape_reach: o.escape_reach,
+            give_way: !o.literal_push,
         }
     }
 }
@@ -74,6 +75,9 @@ pub struct RotationOptions {
     pub horizon: f64,
     pub trap: TrapParams,
     pub escape_reach: f64,
+    /// `options.literal_push`: the rotational push never gives way (README "Giving way").
+    #[serde(default)]
+    pub literal_push: bool,
 }
 
 impl RotationOptions {
@@ -86,6 +90,7 @@ impl RotationOptions {
             horizon: o.prediction_horizon,
             trap: TrapParams { speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance },
             escape_reach: o.escape_reach,
+            literal_push: o.literal_push,
         }
     }
 }

@@ -533,10 +533,12 @@ pub struct OptionsConfig {
     /// "Followers in a crowd").
     #[serde(default)]
     pub literal_at_target: bool,
-    /// The rotational push of the formation laws (ch. 3: round an obstacle, or round the
-    /// robot walling a follower off): true summed into `u` always, as (3.2) prints;
-    /// false (default, spec [choice]) dropped while a robot within r_r/3 lies in its
-    /// direction and is closing in (README "Giving way").
+    /// The rotational push: true summed into `u` always, as (2.17) and (3.2) print;
+    /// false (default, spec [choice]) it gives way: in the formation laws (ch. 3) the
+    /// push round an obstacle or round the robot walling a follower off is dropped while
+    /// a robot within r_r/3 lies in its direction and is closing in, and in every law at
+    /// a concave corner the turn pointing into the other obstacle is dropped (README
+    /// "Giving way").
     #[serde(default)]
     pub literal_push: bool,
     /// Neighbour links of the cooperative and adaptive laws (ch. 4): true links each
