@@ -139,8 +139,9 @@ pub fn avoid_obstacles_turning(
 /// [choice] At a concave corner the turn round one obstacle points into the other: true
 /// if `rotate`, the term of obstacle `o` (contact `c_o`), points within α_d of the
 /// direction to another obstacle in r_β no farther than `o`. That term is dropped and
-/// the other's, with the same sense, leads out of the corner; summed, the turn round an
-/// arm of a U drove an escaping robot into the back wall (README "Giving way").
+/// the other's, with the same sense, leads out of the corner; summed, the turns at a U's
+/// inner corner outweighed the walls' repulsion and an escaping robot touched a wall
+/// (README "Giving way").
 fn rotates_into_another(world: &World, p: Vec2, o: usize, c_o: &Contact, rotate: Vec2, a: &AvoidParams) -> bool {
     let Some(rp) = a.rotation.as_ref().filter(|_| rotate != Vec2::zeros()) else {
         return false;
