@@ -6,7 +6,7 @@
 //! robot walling it off, with the Algorithm 2.1 fallback magnitude (several times the
 //! (3.37) repulsion at any distance), and the two drove into each other (before the
 //! push gave way, `node_formation::YIELD_FRACTION`, each of these runs had a collision:
-//! head on at 4 m/s, down to 1.3 m; `options.literal_push = true` still does). Now each
+//! head on at 4 m/s, down to 1.25 m; `options.literal_push = true` still does). Now each
 //! reaches, with no collision and no contact.
 
 mod common;

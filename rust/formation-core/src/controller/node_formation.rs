@@ -537,7 +537,8 @@ impl NodeFormation {
                 let (dir, mag) = (&mut diag.rot_dir[i * m..(i + 1) * m], &mut diag.rot_mag[i * m..(i + 1) * m]);
                 let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
                 let r_y = g.follower().collision_radius * YIELD_FRACTION;
-                let give = !self.options.literal_push && gives_way(o.rotate, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
+                let give = !self.options.literal_push
+                    && gives_way(o.rotate, p, v, |f| each_near(neighbours, direct, world, i, r_y, |k| f(world.est_pos[k], world.est_vel[k])));
                 let u_o = if give { o.u - o.rotate } else { o.u };
                 let ul = o.f_goal - (v - tv.vel) * g.leader_damping() + tv.acc + u_o;
                 u[i] = cap_speed(ul, v, self.leader_speed, world.spec.dt);
@@ -564,7 +565,7 @@ impl NodeFormation {
             // The robot to circle when walled off: the nearest; at the target the most in the way.
             let in_way = self.goals[i].node().filter(|_| at_target).map(|j| diag.nodes[j]);
             let mut closest: Option<(f64, Vec2, Vec2)> = None;
-            let mut repel_from = |k: usize| {
+            let repel_from = |k: usize| {
                 let q = world.est_pos[k];
                 // Robots on top of each other separate along a fixed, index-ordered axis.
                 let away = unit_from_or(p, q, if i < k { vec2(-1.0, 0.0) } else { vec2(1.0, 0.0) });
@@ -577,13 +578,7 @@ impl NodeFormation {
                     closest = Some((rank, away, f_k));
                 }
             };
-            if direct {
-                scan(&world.est_pos, &world.alive, i, fg.collision_radius, |k, _| repel_from(k));
-            } else {
-                for &k in neighbours.of(i) {
-                    repel_from(k as usize);
-                }
-            }
+            each_near(neighbours, direct, world, i, fg.collision_radius, repel_from);
             // [choice] escaping in case 4 with no obstacle in range: circle the nearest
             // robot with the Algorithm 2.1 fallback, as round an obstacle.
             let walled = matches!(self.goals[i], Goal::PullFree(_)) && self.escape.escaping(i) && !o.near;
@@ -596,7 +591,8 @@ impl NodeFormation {
             };
             let r_y = fg.collision_radius * YIELD_FRACTION;
             let push = o.rotate + circle.unwrap_or_else(Vec2::zeros);
-            let give = !self.options.literal_push && gives_way(push, p, v, |f| near_robots(neighbours, direct, world, i, r_y, f));
+            let give = !self.options.literal_push
+                && gives_way(push, p, v, |f| each_near(neighbours, direct, world, i, r_y, |k| f(world.est_pos[k], world.est_vel[k])));
             let (u_o, uk) = if give { (o.u - o.rotate, uk) } else { (o.u, circle.map_or(uk, |w| uk + w)) };
             u[i] = o.f_goal - (v - v_q) * fg.node_damping + a_q + u_o + uk;
         }
@@ -625,18 +621,17 @@ fn gives_way(push: Vec2, p: Vec2, v: Vec2, near: impl FnOnce(&mut dyn FnMut(Vec2
     yes
 }
 
-/// Calls `f` with the sensed position of every alive robot within `r` of robot `i`,
-/// ascending by index (a direct scan in a small swarm, else `i`'s neighbour list,
-/// which holds every robot within its r_r ≥ r).
-fn near_robots(neighbours: &mut Neighbours, direct: bool, world: &World, i: usize, r: f64, f: &mut dyn FnMut(Vec2, Vec2)) {
+/// Calls `f(k)` for every alive robot `k` within `r` of robot `i`, ascending by index: a
+/// direct scan in a small swarm, else `i`'s neighbour list (every robot within its
+/// r_r ≥ r; the same squared distances, so at r = r_r the filter keeps the whole list).
+fn each_near(neighbours: &mut Neighbours, direct: bool, world: &World, i: usize, r: f64, mut f: impl FnMut(usize)) {
     let p = world.est_pos[i];
     if direct {
-        scan(&world.est_pos, &world.alive, i, r, |k, _| f(world.est_pos[k], world.est_vel[k]));
+        scan(&world.est_pos, &world.alive, i, r, |k, _| f(k));
     } else {
         for &k in neighbours.of(i) {
-            let q = world.est_pos[k as usize];
-            if (q - p).norm_squared() <= r * r {
-                f(q, world.est_vel[k as usize]);
+            if (world.est_pos[k as usize] - p).norm_squared() <= r * r {
+                f(k as usize);
             }
         }
     }
