@@ -54,3 +54,20 @@ fn a_robot_at_the_corner_of_a_u_turns_out_of_it() {
     run(&mut literal);
     assert!(literal.metrics.obstacle_penetrations > 0, "the turns summed as printed touch the wall");
 }
+
+/// A cooperative swarm of 25 at a gap (sweep gap case 70): the obstacle terms of all
+/// robots, summed (4.30), drove robots into robots stopped ahead of them (one collision,
+/// at the gap). The other robots' terms now give way to a robot closing in within
+/// r_α0 / 2 (`cooperative::CLOSE_FRACTION`).
+#[test]
+fn a_cooperative_swarm_does_not_push_its_robots_into_each_other() {
+    let gap = wall([353.1, -47.1], [254.6, 126.4]) + &wall([208.5, 207.5], [109.9, 381.2]);
+    let mut s = sweep_case("cooperative", 25, 70, [434.6, 246.8], [-0.221, -0.081], &gap);
+    run(&mut s);
+    assert!(s.metrics.reached, "reaches (final error {:.0} m)", s.metrics.final_tracking_error);
+    assert_eq!(s.metrics.robot_collisions, 0, "no collision (closest pair {:.2} m)", s.metrics.min_robot_distance);
+    assert_eq!(s.metrics.obstacle_penetrations, 0, "no contact");
+    let mut literal = sweep_case("cooperative", 25, 70, [434.6, 246.8], [-0.221, -0.081], &format!("[options]\nliteral_push = true\n{gap}"));
+    run(&mut literal);
+    assert!(literal.metrics.robot_collisions > 0, "the terms summed as printed collide");
+}

@@ -98,6 +98,34 @@ pub struct CooperativeLaw {
     /// Each robot's own share of the summed obstacle terms (reused buffer).
     #[serde(default)]
     own: Vec<Vec2>,
+    /// Not `options.literal_push`: the other robots' terms give way to a robot closing in.
+    #[serde(default)]
+    give_way: bool,
+}
+
+/// [choice] The other robots' terms never drive a robot towards a robot closing in
+/// within this fraction of r_α0 (half the lattice spacing: well inside any robot's place).
+pub const CLOSE_FRACTION: f64 = 0.5;
+
+/// Drops from `others` (and `ui`, which holds it) the component towards each robot of
+/// `near` within `radius` of robot i and closing in on it. Summed over a swarm of 25,
+/// the others' terms reach the 400-500 of a saturated `u`, which the (4.7) repulsion,
+/// 80 / d², balances only below 0.5 m: a swarm conveyed along a wall into a corner piled up.
+fn give_way_to_robots(others: &mut Vec2, ui: &mut Vec2, i: usize, near: &[u32], p: &[Vec2], v: &[Vec2], radius: f64) {
+    for &j in near {
+        let j = j as usize;
+        let d = p[j] - p[i];
+        let dist = d.norm();
+        if dist >= radius || dist <= crate::math::EPS || (v[j] - v[i]).dot(&d) >= 0.0 {
+            continue;
+        }
+        let towards = d / dist;
+        let into = others.dot(&towards);
+        if into > 0.0 {
+            *others -= towards * into;
+            *ui -= towards * into;
+        }
+    }
 }
 
 impl CooperativeLaw {
@@ -183,6 +211,7 @@ impl Law for CooperativeLaw {
             escape: EscapeTracker::new(n),
             goal: vec![Vec2::zeros(); n],
             own: vec![Vec2::zeros(); n],
+            give_way: !cfg.options.literal_push,
         })
     }
 
@@ -216,6 +245,9 @@ impl Law for CooperativeLaw {
                     others -= c.normal * into;
                     ui -= c.normal * into;
                 }
+            }
+            if self.give_way {
+                give_way_to_robots(&mut others, &mut ui, i, self.hood.of(i), p, v, g.r_alpha0 * CLOSE_FRACTION);
             }
             for &j in self.hood.of(i) {
                 let j = j as usize;
@@ -253,5 +285,28 @@ impl Law for CooperativeLaw {
         diag.r_alpha = g.r_alpha;
         diag.formation_error = spacing_error(&world.pos, &world.alive, &self.hood, g.r_alpha0, |_, _| true);
         track_centroid(world, diag, self.reach_tolerance);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::vec2;
+
+    #[test]
+    fn the_others_terms_give_way_only_to_a_close_robot_closing_in() {
+        // Robot 0 at the origin; 1 ahead within the radius closing in, 2 ahead receding,
+        // 3 closing in but beyond the radius.
+        let p = [vec2(0.0, 0.0), vec2(5.0, 0.0), vec2(0.0, 5.0), vec2(-20.0, 0.0)];
+        let v = [vec2(0.0, 0.0), vec2(-1.0, 0.0), vec2(0.0, 1.0), vec2(1.0, 0.0)];
+        let push = vec2(300.0, 200.0);
+        let (mut others, mut ui) = (push, push + vec2(1.0, 1.0));
+        give_way_to_robots(&mut others, &mut ui, 0, &[1, 2, 3], &p, &v, 10.0);
+        assert_eq!(others, vec2(0.0, 200.0), "the component towards robot 1 is dropped, nothing else");
+        assert_eq!(ui, vec2(1.0, 201.0), "from u too");
+        // A push away from the robot closing in is kept.
+        let (mut others, mut ui) = (vec2(-300.0, 0.0), vec2(-300.0, 0.0));
+        give_way_to_robots(&mut others, &mut ui, 0, &[1], &p, &v, 10.0);
+        assert_eq!((others, ui), (vec2(-300.0, 0.0), vec2(-300.0, 0.0)));
     }
 }

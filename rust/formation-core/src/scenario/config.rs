@@ -536,9 +536,10 @@ pub struct OptionsConfig {
     /// The rotational push: true summed into `u` always, as (2.17) and (3.2) print;
     /// false (default, spec [choice]) it gives way: in the formation laws (ch. 3) the
     /// push round an obstacle or round the robot walling a follower off is dropped while
-    /// a robot within r_r/3 lies in its direction and is closing in, and in every law at
-    /// a concave corner the turn pointing into the other obstacle is dropped (README
-    /// "Giving way").
+    /// a robot within r_r/3 lies in its direction and is closing in, in every law at a
+    /// concave corner the turn pointing into the other obstacle is dropped, and in the
+    /// cooperative law the other robots' summed terms are not applied towards a robot
+    /// within r_α0/2 closing in (README "Giving way").
     #[serde(default)]
     pub literal_push: bool,
     /// Neighbour links of the cooperative and adaptive laws (ch. 4): true links each
