@@ -278,7 +278,7 @@ impl Law for CooperativeLaw {
             if let (Some(tv), true) = (tv, world.alive[i]) {
                 let p = world.est_pos[i];
                 let near = obstacle_within(world, p, gains[i].r_beta);
-                self.escape.observe_goal(i, world.t, tv.pos, |g| (p - g).norm(), world.est_vel[i].norm(), near, &self.options.trap, f64::NAN);
+                self.escape.observe_goal(i, world.t, p, tv.pos, |g| (p - g).norm(), world.est_vel[i].norm(), near, &self.options.trap, f64::NAN);
             }
         }
         diag.r_alpha_k = g.r_alpha0;

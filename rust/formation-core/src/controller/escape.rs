@@ -5,7 +5,8 @@
 //! rest). It then escapes (boundary following, see `avoid_obstacles.rs`) until it is
 //! `trap_progress` closer to its goal, or to where its goal was then, than where it was
 //! trapped — the leave rule of the Bug2 family — or has had no obstacle in range for
-//! `trap_window` seconds. State per robot, advanced only in `Law::update`.
+//! `trap_window` seconds, or has not moved `trap_progress` in that long. State per
+//! robot, advanced only in `Law::update`.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +28,13 @@ pub struct TrapParams {
     pub window: f64,
     /// A robot within this goal error is at its goal, never trapped, m.
     pub goal_tolerance: f64,
+    /// An escape that goes nowhere for a window ends (`options.trap_stall`).
+    #[serde(default = "yes")]
+    pub stall: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -48,6 +56,9 @@ pub struct EscapeTracker {
     /// Where the robot was when it was found trapped (see `observe_goal_from`).
     #[serde(default)]
     p0: Vec<Vec2>,
+    /// While escaping: where the robot was at `t_ref`, the start of the current window.
+    #[serde(default)]
+    q_ref: Vec<Vec2>,
 }
 
 impl EscapeTracker {
@@ -61,6 +72,7 @@ impl EscapeTracker {
             dir: vec![f64::NAN; n],
             goal0: vec![Vec2::zeros(); n],
             p0: vec![Vec2::zeros(); n],
+            q_ref: vec![Vec2::zeros(); n],
         }
     }
 
@@ -73,6 +85,7 @@ impl EscapeTracker {
         self.dir.fill(f64::NAN);
         self.goal0.fill(Vec2::zeros());
         self.p0.fill(Vec2::zeros());
+        self.q_ref.fill(Vec2::zeros());
     }
 
     #[inline]
@@ -98,17 +111,19 @@ impl EscapeTracker {
         self.t_ref[i] = t;
     }
 
-    /// Advances robot i at time `t` with goal error `e`, speed `speed` and whether an
-    /// obstacle is within r_β.
-    pub fn observe(&mut self, i: usize, t: f64, e: f64, speed: f64, near: bool, p: &TrapParams) {
-        self.observe_toward(i, t, e, speed, near, p, f64::NAN);
+    /// Advances robot i, at `at` at time `t`, with goal error `e`, speed `speed` and
+    /// whether an obstacle is within r_β.
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe(&mut self, i: usize, t: f64, at: Vec2, e: f64, speed: f64, near: bool, p: &TrapParams) {
+        self.observe_toward(i, t, at, e, speed, near, p, f64::NAN);
     }
 
     /// [`EscapeTracker::observe`] that latches the rotational direction `c` (the one the
     /// robot would take now) if the robot is found trapped at this step.
     #[allow(clippy::too_many_arguments)]
-    pub fn observe_toward(&mut self, i: usize, t: f64, e: f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
-        self.advance(i, t, e, e, self.e_onset[i], speed, near, p, c);
+    pub fn observe_toward(&mut self, i: usize, t: f64, at: Vec2, e: f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
+        self.fit();
+        self.advance(i, t, at, e, e, self.e_onset[i], speed, near, p, c);
     }
 
     /// [`EscapeTracker::observe_toward`] for a goal at `goal` now, with goal error
@@ -117,8 +132,8 @@ impl EscapeTracker {
     /// point rule with the goal held still): a goal that moves away as fast as the
     /// robot follows the obstacle's boundary would otherwise keep it circling for good.
     #[allow(clippy::too_many_arguments)]
-    pub fn observe_goal(&mut self, i: usize, t: f64, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
-        self.observe_goal_in(i, t, None, goal, err, speed, near, p, c);
+    pub fn observe_goal(&mut self, i: usize, t: f64, at: Vec2, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
+        self.observe_goal_in(i, t, at, false, goal, err, speed, near, p, c);
     }
 
     /// [`EscapeTracker::observe_goal`] for a robot at `at` whose goal error `err` is a
@@ -130,26 +145,41 @@ impl EscapeTracker {
     /// law, README "Trap detection and escape").
     #[allow(clippy::too_many_arguments)]
     pub fn observe_goal_from(&mut self, i: usize, t: f64, at: Vec2, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
-        self.observe_goal_in(i, t, Some(at), goal, err, speed, near, p, c);
+        self.observe_goal_in(i, t, at, true, goal, err, speed, near, p, c);
+    }
+
+    /// Snapshots of an older release lack the newer per-robot fields.
+    fn fit(&mut self) {
+        let n = self.escaping.len();
+        for v in [&mut self.goal0, &mut self.p0, &mut self.q_ref] {
+            if v.len() != n {
+                v.resize(n, Vec2::zeros());
+            }
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn observe_goal_in(&mut self, i: usize, t: f64, at: Option<Vec2>, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
-        let n = self.escaping.len();
-        if self.goal0.len() != n || self.p0.len() != n {
-            self.goal0.resize(n, Vec2::zeros());
-            self.p0.resize(n, Vec2::zeros());
-        }
+    fn observe_goal_in(
+        &mut self,
+        i: usize,
+        t: f64,
+        at: Vec2,
+        lead: bool,
+        goal: Vec2,
+        err: impl Fn(Vec2) -> f64,
+        speed: f64,
+        near: bool,
+        p: &TrapParams,
+        c: f64,
+    ) {
+        self.fit();
         let e = err(goal);
         let e_held = if self.escaping[i] { err(self.goal0[i]) } else { e };
         // The trap point's error for the goal now: err(goal + at − p0) = err of p0 − goal.
-        let e_lead = match at {
-            Some(a) if self.escaping[i] => err(goal + (a - self.p0[i])),
-            _ => self.e_onset[i],
-        };
-        if self.advance(i, t, e, e_held, e_lead, speed, near, p, c) {
+        let e_lead = if lead && self.escaping[i] { err(goal + (at - self.p0[i])) } else { self.e_onset[i] };
+        if self.advance(i, t, at, e, e_held, e_lead, speed, near, p, c) {
             self.goal0[i] = goal;
-            self.p0[i] = at.unwrap_or(self.p0[i]);
+            self.p0[i] = at;
         }
     }
 
@@ -158,13 +188,21 @@ impl EscapeTracker {
     /// at the onset, or the trap point's for the goal now), or the held goal's `e_held`
     /// that much below the onset's.
     #[allow(clippy::too_many_arguments)]
-    fn advance(&mut self, i: usize, t: f64, e: f64, e_held: f64, e_lead: f64, speed: f64, near: bool, p: &TrapParams, c: f64) -> bool {
+    fn advance(&mut self, i: usize, t: f64, at: Vec2, e: f64, e_held: f64, e_lead: f64, speed: f64, near: bool, p: &TrapParams, c: f64) -> bool {
         if near {
             self.t_near[i] = t;
         }
         if self.escaping[i] {
-            if e < e_lead - p.progress || e_held < self.e_onset[i] - p.progress || t - self.t_near[i] > p.window {
+            // [choice] An escape that has not taken the robot `trap_progress` from where it
+            // was a window ago ends too (it starts afresh, with the sense Table 2.1 gives
+            // then, if the robot is still trapped): held between two obstacles' turns at the
+            // edge of r_β, a follower kept its latched sense, and its place, for good.
+            let stalled = p.stall && t - self.t_ref[i] >= p.window && (at - self.q_ref[i]).norm() < p.progress;
+            if e < e_lead - p.progress || e_held < self.e_onset[i] - p.progress || t - self.t_near[i] > p.window || stalled {
                 self.clear(i, t);
+            } else if t - self.t_ref[i] >= p.window {
+                self.q_ref[i] = at;
+                self.t_ref[i] = t;
             }
             return false;
         }
@@ -184,6 +222,8 @@ impl EscapeTracker {
             self.escaping[i] = true;
             self.e_onset[i] = e;
             self.dir[i] = c;
+            self.q_ref[i] = at;
+            self.t_ref[i] = t;
             return true;
         } else if t - self.t_ref[i] >= p.window {
             self.e_ref[i] = e;
@@ -197,22 +237,26 @@ impl EscapeTracker {
 mod tests {
     use super::*;
 
-    const P: TrapParams = TrapParams { speed: 0.05, progress: 5.0, window: 20.0, goal_tolerance: 5.0 };
+    const P: TrapParams = TrapParams { speed: 0.05, progress: 5.0, window: 20.0, goal_tolerance: 5.0, stall: true };
 
     #[test]
     fn circling_without_progress_is_a_trap_and_progress_ends_it() {
         let mut e = EscapeTracker::new(1);
         let mut t = 0.0;
+        // Moving along the boundary at 3 m/s all the while.
+        let at = |t: f64| Vec2::new(3.0 * t, 0.0);
         while t < 19.9 {
-            e.observe(0, t, 450.0 + (t * 0.3).sin() * 10.0, 3.0, true, &P);
+            e.observe(0, t, at(t), 450.0 + (t * 0.3).sin() * 10.0, 3.0, true, &P);
             assert!(!e.escaping(0), "t={t}");
             t += 0.1;
         }
-        e.observe(0, 20.5, 452.0, 3.0, true, &P);
+        e.observe(0, 20.5, at(20.5), 452.0, 3.0, true, &P);
         assert!(e.escaping(0));
-        e.observe(0, 30.0, 470.0, 3.0, true, &P);
+        e.observe(0, 30.0, at(30.0), 470.0, 3.0, true, &P);
         assert!(e.escaping(0), "farther than at onset: keep escaping");
-        e.observe(0, 60.0, 446.0, 3.0, true, &P);
+        e.observe(0, 45.0, at(45.0), 460.0, 3.0, true, &P);
+        assert!(e.escaping(0), "still farther, and moving: keep escaping");
+        e.observe(0, 60.0, at(60.0), 446.0, 3.0, true, &P);
         assert!(!e.escaping(0), "5 m closer than at onset: leave");
     }
 
@@ -221,8 +265,8 @@ mod tests {
         let mut e = EscapeTracker::new(2);
         for k in 0..600 {
             let t = k as f64 * 0.1;
-            e.observe(0, t, 500.0 - t, 1.0, true, &P);
-            e.observe(1, t, 500.0, 0.0, false, &P);
+            e.observe(0, t, Vec2::new(t, 0.0), 500.0 - t, 1.0, true, &P);
+            e.observe(1, t, Vec2::zeros(), 500.0, 0.0, false, &P);
         }
         assert!(!e.escaping(0) && !e.escaping(1));
     }
@@ -232,8 +276,8 @@ mod tests {
         let mut e = EscapeTracker::new(2);
         for k in 0..30 {
             let t = k as f64 * 0.1;
-            e.observe(0, t, 300.0, 0.0, true, &P);
-            e.observe(1, t, 2.0, 0.0, true, &P);
+            e.observe(0, t, Vec2::zeros(), 300.0, 0.0, true, &P);
+            e.observe(1, t, Vec2::zeros(), 2.0, 0.0, true, &P);
         }
         assert!(e.escaping(0));
         assert!(!e.escaping(1));
@@ -251,8 +295,9 @@ mod tests {
             let moving = (t - 30.0).max(0.0);
             let (x, goal) = (moving, Vec2::new(100.0 + moving, 0.0));
             let err = |g: Vec2| (g - Vec2::new(x, 0.0)).norm();
-            by_error.observe(0, t, err(goal), 1.0, true, &P);
-            by_goal.observe_goal(0, t, goal, err, 1.0, true, &P, 1.0);
+            let at = Vec2::new(x, 0.0);
+            by_error.observe(0, t, at, err(goal), 1.0, true, &P);
+            by_goal.observe_goal(0, t, at, goal, err, 1.0, true, &P, 1.0);
             if t > 20.5 && !by_goal.escaping(0) && left.is_none() {
                 left = Some(t);
             }
@@ -262,10 +307,11 @@ mod tests {
         assert!((35.0..=35.5).contains(&left), "left at {left} s: 5 m past x = 0 at 1 m/s from t = 30 s");
     }
 
-    /// A robot trapped at x = 0 that stays there while its goal, 100 m off, comes towards
-    /// it at 1 m/s from t = 30 s: the goal error falls by itself, which ends the escape
-    /// 5 m later; measured from the trap point it ends once the robot itself has moved
-    /// 5 m towards the goal (it sets off at 1 m/s at t = 60 s).
+    /// A robot trapped at x = 0 that stays there (sliding along the wall in y, its goal
+    /// level with it) while its goal, 100 m off, comes towards it at 1 m/s from t = 30 s:
+    /// the goal error falls by itself, which ends the escape 5 m later; measured from the
+    /// trap point it ends once the robot itself has moved 5 m towards the goal (it sets
+    /// off at 1 m/s at t = 60 s).
     #[test]
     fn an_approaching_goal_ends_the_escape_only_when_the_robot_gains_on_the_trap_point() {
         let (mut by_error, mut from) = (EscapeTracker::new(1), EscapeTracker::new(1));
@@ -273,10 +319,12 @@ mod tests {
         for k in 0..900 {
             let t = k as f64 * 0.1;
             let x = if t < 60.0 { 0.0 } else { t - 60.0 };
-            let goal = Vec2::new(100.0 - (t - 30.0).max(0.0), 0.0);
-            let at = Vec2::new(x, 0.0);
-            let err = |g: Vec2| (at - g).norm();
-            by_error.observe_goal(0, t, goal, err, 1.0, true, &P, 1.0);
+            let y = 0.5 * t.min(60.0);
+            let goal = Vec2::new(100.0 - (t - 30.0).max(0.0), y);
+            let at = Vec2::new(x, y);
+            // The goal error along the wall's normal (x): sliding in y neither gains nor loses.
+            let err = |g: Vec2| (at.x - g.x).abs();
+            by_error.observe_goal(0, t, at, goal, err, 1.0, true, &P, 1.0);
             from.observe_goal_from(0, t, at, goal, err, 1.0, true, &P, 1.0);
             if t > 20.5 && !by_error.escaping(0) && left_error.is_none() {
                 left_error = Some(t);
@@ -289,5 +337,27 @@ mod tests {
         assert!((35.0..=35.5).contains(&left_error), "left at {left_error} s: the goal 5 m nearer by itself");
         let left_from = left_from.expect("the robot's own progress ends it");
         assert!((65.0..=65.5).contains(&left_from), "left at {left_from} s: 5 m gained on the trap point");
+    }
+
+    /// A robot escaping that stays within `trap_progress` of where it was a window ago
+    /// (chattering at the edge of r_β between two walls' turns) ends its escape, and is
+    /// found trapped again a window later; one that moves keeps escaping.
+    #[test]
+    fn an_escape_that_goes_nowhere_ends() {
+        let (mut still, mut moving) = (EscapeTracker::new(1), EscapeTracker::new(1));
+        let mut ended = None;
+        for k in 0..700 {
+            let t = k as f64 * 0.1;
+            let wobble = Vec2::new((t * 10.0).sin(), 0.0);
+            still.observe_goal(0, t, wobble, Vec2::new(300.0 + t, 0.0), |g| g.norm(), 2.0, true, &P, 1.0);
+            moving.observe_goal(0, t, Vec2::new(0.0, t), Vec2::new(300.0 + t, 0.0), |g| g.norm(), 2.0, true, &P, 1.0);
+            if t > 20.5 && !still.escaping(0) && ended.is_none() {
+                ended = Some(t);
+            }
+        }
+        let ended = ended.expect("the still robot's escape ends");
+        assert!((40.0..=40.6).contains(&ended), "ended at {ended} s: a window after the onset at 20 s");
+        assert!(still.escaping(0), "trapped again a window later");
+        assert!(moving.escaping(0), "a robot moving along the boundary keeps escaping");
     }
 }

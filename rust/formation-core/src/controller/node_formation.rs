@@ -382,10 +382,10 @@ impl NodeFormation {
                         .map(|&k| k as usize)
                         .any(|k| !self.escape.escaping(k) && (world.est_pos[k] - p).dot(&(diag.nodes[j] - p)) > 0.0);
                     let e = if blocker.is_some() && ahead { f64::INFINITY } else { e };
-                    self.escape.observe_toward(i, world.t, e, world.est_vel[i].norm(), near, &self.options.trap, c);
+                    self.escape.observe_toward(i, world.t, p, e, world.est_vel[i].norm(), near, &self.options.trap, c);
                 } else {
                     let walled = ring && blocker.is_some() && !s.blocked[i];
-                    self.escape.observe_goal(i, world.t, diag.nodes[j], |q| (p - q).norm(), world.est_vel[i].norm(), near, &self.options.trap, c);
+                    self.escape.observe_goal(i, world.t, p, diag.nodes[j], |q| (p - q).norm(), world.est_vel[i].norm(), near, &self.options.trap, c);
                     self.walled[i] = walled && self.escape.escaping(i);
                 }
             }
@@ -393,7 +393,7 @@ impl NodeFormation {
         if advance {
             let (p, r) = (world.est_pos[l], gains[l].goal_distance());
             let c = direction_by_rule(self.options.rule, p, tv_future.pos, tv_future.future);
-            self.escape.observe_goal(l, world.t, tv.pos, |q| ((p - q).norm() - r).abs(), world.est_vel[l].norm(), s.blocked[l], &self.options.trap, c);
+            self.escape.observe_goal(l, world.t, p, tv.pos, |q| ((p - q).norm() - r).abs(), world.est_vel[l].norm(), s.blocked[l], &self.options.trap, c);
         }
         diag.leader = l as i32;
         diag.tracking_point = world.pos[l];

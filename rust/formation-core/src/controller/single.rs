@@ -88,7 +88,7 @@ impl RotationOptions {
             rule: o.rotation_rule,
             literal: o.literal_algorithm,
             horizon: o.prediction_horizon,
-            trap: TrapParams { speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance },
+            trap: TrapParams { speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance, stall: o.trap_stall },
             escape_reach: o.escape_reach,
             literal_push: o.literal_push,
         }
