@@ -148,11 +148,13 @@ impl EscapeTracker {
         self.observe_goal_in(i, t, at, true, goal, err, speed, near, p, c);
     }
 
-    /// Snapshots of an older release lack the newer per-robot fields.
+    /// Snapshots of an older release lack the newer per-robot fields (`q_ref` is the
+    /// newest, so one comparison on every call).
+    #[inline]
     fn fit(&mut self) {
         let n = self.escaping.len();
-        for v in [&mut self.goal0, &mut self.p0, &mut self.q_ref] {
-            if v.len() != n {
+        if self.q_ref.len() != n {
+            for v in [&mut self.goal0, &mut self.p0, &mut self.q_ref] {
                 v.resize(n, Vec2::zeros());
             }
         }
