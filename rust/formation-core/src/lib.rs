@@ -26,3 +26,8 @@ pub mod world;
 
 pub use error::{CoreError, Result};
 pub use sim::{Action, Sim};
+
+/// `#[serde(default = "crate::yes")]`: a flag that is on unless a snapshot or file says otherwise.
+pub(crate) fn yes() -> bool {
+    true
+}

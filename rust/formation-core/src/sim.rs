@@ -34,12 +34,8 @@ pub struct Sim {
     u: Vec<Vec2>,
     /// Accumulate `metrics` every step (the default). Learning tasks that never read
     /// them may turn this off; `metrics` then keep the values of the last reset.
-    #[serde(default = "yes")]
+    #[serde(default = "crate::yes")]
     record_metrics: bool,
-}
-
-fn yes() -> bool {
-    true
 }
 
 impl Sim {

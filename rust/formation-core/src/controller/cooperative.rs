@@ -98,9 +98,6 @@ pub struct CooperativeLaw {
     /// Each robot's own share of the summed obstacle terms (reused buffer).
     #[serde(default)]
     own: Vec<Vec2>,
-    /// Not `options.literal_push`: the other robots' terms give way to a robot closing in.
-    #[serde(default)]
-    give_way: bool,
 }
 
 /// [choice] The other robots' terms never drive a robot towards a robot closing in
@@ -211,7 +208,6 @@ impl Law for CooperativeLaw {
             escape: EscapeTracker::new(n),
             goal: vec![Vec2::zeros(); n],
             own: vec![Vec2::zeros(); n],
-            give_way: !cfg.options.literal_push,
         })
     }
 
@@ -246,7 +242,7 @@ impl Law for CooperativeLaw {
                     ui -= c.normal * into;
                 }
             }
-            if self.give_way {
+            if !self.options.literal_push {
                 give_way_to_robots(&mut others, &mut ui, i, self.hood.of(i), p, v, g.r_alpha0 * CLOSE_FRACTION);
             }
             for &j in self.hood.of(i) {

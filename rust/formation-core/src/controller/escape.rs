@@ -29,12 +29,8 @@ pub struct TrapParams {
     /// A robot within this goal error is at its goal, never trapped, m.
     pub goal_tolerance: f64,
     /// An escape that goes nowhere for a window ends (`options.trap_stall`).
-    #[serde(default = "yes")]
+    #[serde(default = "crate::yes")]
     pub stall: bool,
-}
-
-fn yes() -> bool {
-    true
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -241,6 +237,13 @@ mod tests {
 
     const P: TrapParams = TrapParams { speed: 0.05, progress: 5.0, window: 20.0, goal_tolerance: 5.0, stall: true };
 
+    /// Records `t` as the time `e`'s escape (begun at ~20 s in these tests) ended, once.
+    fn note_end(e: &EscapeTracker, t: f64, ended: &mut Option<f64>) {
+        if t > 20.5 && !e.escaping(0) && ended.is_none() {
+            *ended = Some(t);
+        }
+    }
+
     #[test]
     fn circling_without_progress_is_a_trap_and_progress_ends_it() {
         let mut e = EscapeTracker::new(1);
@@ -296,13 +299,11 @@ mod tests {
             let t = k as f64 * 0.1;
             let moving = (t - 30.0).max(0.0);
             let (x, goal) = (moving, Vec2::new(100.0 + moving, 0.0));
-            let err = |g: Vec2| (g - Vec2::new(x, 0.0)).norm();
             let at = Vec2::new(x, 0.0);
+            let err = |g: Vec2| (g - at).norm();
             by_error.observe(0, t, at, err(goal), 1.0, true, &P);
             by_goal.observe_goal(0, t, at, goal, err, 1.0, true, &P, 1.0);
-            if t > 20.5 && !by_goal.escaping(0) && left.is_none() {
-                left = Some(t);
-            }
+            note_end(&by_goal, t, &mut left);
         }
         assert!(by_error.escaping(0), "the goal error alone never ends it");
         let left = left.expect("the held goal ends it");
@@ -328,12 +329,8 @@ mod tests {
             let err = |g: Vec2| (at.x - g.x).abs();
             by_error.observe_goal(0, t, at, goal, err, 1.0, true, &P, 1.0);
             from.observe_goal_from(0, t, at, goal, err, 1.0, true, &P, 1.0);
-            if t > 20.5 && !by_error.escaping(0) && left_error.is_none() {
-                left_error = Some(t);
-            }
-            if t > 20.5 && !from.escaping(0) && left_from.is_none() {
-                left_from = Some(t);
-            }
+            note_end(&by_error, t, &mut left_error);
+            note_end(&from, t, &mut left_from);
         }
         let left_error = left_error.expect("the goal error ends it");
         assert!((35.0..=35.5).contains(&left_error), "left at {left_error} s: the goal 5 m nearer by itself");
@@ -351,11 +348,10 @@ mod tests {
         for k in 0..700 {
             let t = k as f64 * 0.1;
             let wobble = Vec2::new((t * 10.0).sin(), 0.0);
-            still.observe_goal(0, t, wobble, Vec2::new(300.0 + t, 0.0), |g| g.norm(), 2.0, true, &P, 1.0);
-            moving.observe_goal(0, t, Vec2::new(0.0, t), Vec2::new(300.0 + t, 0.0), |g| g.norm(), 2.0, true, &P, 1.0);
-            if t > 20.5 && !still.escaping(0) && ended.is_none() {
-                ended = Some(t);
-            }
+            let (goal, along) = (Vec2::new(300.0 + t, 0.0), Vec2::new(0.0, t));
+            still.observe_goal(0, t, wobble, goal, |g| (g - wobble).norm(), 2.0, true, &P, 1.0);
+            moving.observe_goal(0, t, along, goal, |g| (g - along).norm(), 2.0, true, &P, 1.0);
+            note_end(&still, t, &mut ended);
         }
         let ended = ended.expect("the still robot's escape ends");
         assert!((40.0..=40.6).contains(&ended), "ended at {ended} s: a window after the onset at 20 s");

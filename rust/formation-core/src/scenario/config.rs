@@ -489,7 +489,7 @@ pub struct OptionsConfig {
     /// An escape that has not taken the robot `trap_progress` from where it was
     /// `trap_window` seconds before ends (default, [choice]; README "Trap detection and
     /// escape"); false keeps it to the goal-progress and out-of-range rules.
-    #[serde(default = "yes")]
+    #[serde(default = "crate::yes")]
     pub trap_stall: bool,
     /// How far, in multiples of r_β, an escaping robot keeps following its obstacle.
     #[serde(default = "default_escape_reach")]
@@ -568,9 +568,6 @@ fn default_trap_progress() -> f64 {
 }
 fn default_trap_window() -> f64 {
     20.0
-}
-fn yes() -> bool {
-    true
 }
 fn default_escape_reach() -> f64 {
     2.0
