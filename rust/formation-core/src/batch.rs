@@ -89,6 +89,10 @@ pub struct Batch {
 
 /// Below this many tasks per thread the batch runs sequentially.
 const MIN_PER_THREAD: usize = 4;
+/// A step splits the batch into at least this many runs per thread (for balance) of at
+/// most `MAX_RUN` tasks.
+const RUNS_PER_THREAD: usize = 4;
+const MAX_RUN: usize = 64;
 
 impl Batch {
     pub fn new(cfg: TaskConfig, size: usize) -> Result<Self> {
@@ -172,33 +176,43 @@ impl Batch {
         let n = self.task0().n_robots();
         let od = n * self.task0().obs_dim();
         let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset } = out;
+        // Runs of tasks stepped in order on one thread, so that each can prefetch the
+        // next one's state (scattered over the heap; the cache misses of a large batch).
+        let run = (b / (RUNS_PER_THREAD * rayon::current_num_threads())).clamp(1, MAX_RUN);
         self.tasks
-            .par_iter_mut()
-            .zip(actions.par_chunks(a.max(1)))
-            .zip(obs.par_chunks_mut(od))
-            .zip(final_obs.par_chunks_mut(od))
-            .zip(agent_reward.par_chunks_mut(n))
-            .zip(alive.par_chunks_mut(n))
-            .zip(terms.par_chunks_mut(5))
-            .zip(reward.par_iter_mut())
-            .zip(terminated.par_iter_mut())
-            .zip(truncated.par_iter_mut())
-            .zip(success.par_iter_mut())
-            .zip(reset.par_iter_mut())
+            .par_chunks_mut(run)
+            .zip(actions.par_chunks(run * a.max(1)))
+            .zip(obs.par_chunks_mut(run * od))
+            .zip(final_obs.par_chunks_mut(run * od))
+            .zip(agent_reward.par_chunks_mut(run * n))
+            .zip(alive.par_chunks_mut(run * n))
+            .zip(terms.par_chunks_mut(run * 5))
+            .zip(reward.par_chunks_mut(run))
+            .zip(terminated.par_chunks_mut(run))
+            .zip(truncated.par_chunks_mut(run))
+            .zip(success.par_chunks_mut(run))
+            .zip(reset.par_chunks_mut(run))
             .enumerate()
-            .with_min_len(MIN_PER_THREAD)
-            .try_for_each(|(i, (((((((((((t, act), o), fo), ar), al), te), rw), tm), tr), sc), rs))| {
-                let r = t.step_checked(act).map_err(|e| with_env(e, i))?;
-                t.agent_rewards(ar);
-                al.copy_from_slice(&t.sim.world.alive);
-                te.copy_from_slice(&t.rewards.terms());
-                (*rw, *tm, *tr, *sc) = (r.reward, r.terminated, r.truncated, r.success);
-                *rs = autoreset && (r.terminated || r.truncated);
-                if *rs {
-                    t.observe(fo);
-                    t.reset().map_err(|e| with_env(e, i))?;
+            .try_for_each(|(c, (((((((((((ts, act), o), fo), ar), al), te), rw), tm), tr), sc), rs))| {
+                for k in 0..ts.len() {
+                    if let Some(next) = ts.get(k + 1) {
+                        next.prefetch();
+                    }
+                    // Task k's rows of the run's buffers, `w` values to a task.
+                    let (i, row) = (c * run + k, |w: usize| k * w..(k + 1) * w);
+                    let t = &mut ts[k];
+                    let r = t.step_checked(&act[row(a)]).map_err(|e| with_env(e, i))?;
+                    t.agent_rewards(&mut ar[row(n)]);
+                    al[row(n)].copy_from_slice(&t.sim.world.alive);
+                    te[row(5)].copy_from_slice(&t.rewards.terms());
+                    (rw[k], tm[k], tr[k], sc[k]) = (r.reward, r.terminated, r.truncated, r.success);
+                    rs[k] = autoreset && (r.terminated || r.truncated);
+                    if rs[k] {
+                        t.observe(&mut fo[row(od)]);
+                        t.reset().map_err(|e| with_env(e, i))?;
+                    }
+                    t.observe(&mut o[row(od)]);
                 }
-                t.observe(o);
                 Ok(())
             })
     }

@@ -16,6 +16,7 @@ pub mod formation;
 pub mod math;
 pub mod metrics;
 pub mod observe;
+mod prefetch;
 pub mod record;
 pub mod render;
 pub mod reward;

@@ -76,6 +76,15 @@ impl Sim {
         Ok(())
     }
 
+    /// Prefetches the state a step reads ([`crate::prefetch`]).
+    pub(crate) fn prefetch(&self) {
+        self.world.prefetch();
+        self.diag.prefetch();
+        self.controller.prefetch();
+        crate::prefetch::slice(&self.u_avf);
+        crate::prefetch::slice(&self.u);
+    }
+
     pub fn n_robots(&self) -> usize {
         self.world.n_robots()
     }

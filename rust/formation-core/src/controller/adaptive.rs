@@ -119,6 +119,10 @@ impl AdaptiveLaw {
 impl Law for AdaptiveLaw {
     type Gains = AdaptiveGains;
 
+    fn prefetch(&self) {
+        self.hood.prefetch();
+    }
+
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         AdaptiveGains::from_table(&cfg.gains, cfg.controller.name())?.check()?;
         Ok(Self {

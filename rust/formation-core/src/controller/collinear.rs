@@ -81,6 +81,10 @@ impl CollinearLaw {
 impl Law for CollinearLaw {
     type Gains = CollinearGains;
 
+    fn prefetch(&self) {
+        self.nodes.prefetch();
+    }
+
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         let g = CollinearGains::from_table(&cfg.gains, cfg.controller.name())?;
         let heading = cfg.formation.as_ref().and_then(|f| f.heading).unwrap_or(0.0);

@@ -196,6 +196,13 @@ fn view(world: &World, horizon: f64) -> TargetView {
 impl Law for CooperativeLaw {
     type Gains = CooperativeGains;
 
+    fn prefetch(&self) {
+        self.hood.prefetch();
+        self.escape.prefetch();
+        crate::prefetch::slice(&self.goal);
+        crate::prefetch::slice(&self.own);
+    }
+
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         CooperativeGains::from_table(&cfg.gains, cfg.controller.name())?.check()?;
         let n = world.n_robots();

@@ -60,6 +60,24 @@ pub struct Diagnostics {
 }
 
 impl Diagnostics {
+    /// Prefetches the per-robot and per-node vectors ([`crate::prefetch`]).
+    pub(crate) fn prefetch(&self) {
+        use crate::prefetch::slice;
+        slice(&self.role);
+        slice(&self.node);
+        slice(&self.nodes);
+        slice(&self.node_vel);
+        slice(&self.node_acc);
+        slice(&self.node_active);
+        slice(&self.group);
+        slice(&self.group_leader);
+        slice(&self.energy_level);
+        slice(&self.rot_dir);
+        slice(&self.rot_mag);
+        slice(&self.neighbour_start);
+        slice(&self.neighbours);
+    }
+
     pub fn new(n: usize, obstacles: usize, targets: usize) -> Self {
         Self {
             role: vec![Role::Free; n],

@@ -58,6 +58,19 @@ pub struct EscapeTracker {
 }
 
 impl EscapeTracker {
+    pub(crate) fn prefetch(&self) {
+        use crate::prefetch::slice;
+        slice(&self.escaping);
+        slice(&self.e_ref);
+        slice(&self.t_ref);
+        slice(&self.e_onset);
+        slice(&self.t_near);
+        slice(&self.dir);
+        slice(&self.goal0);
+        slice(&self.p0);
+        slice(&self.q_ref);
+    }
+
     pub fn new(n: usize) -> Self {
         Self {
             escaping: vec![false; n],

@@ -47,6 +47,9 @@ pub trait Law: Clone + std::fmt::Debug + Send + Sync + Serialize + DeserializeOw
     /// After a world step: advance the discrete state and refresh the diagnostics,
     /// including tracking error, formation error and `reached`.
     fn update(&mut self, world: &World, gains: RobotGains<'_, Self::Gains>, diag: &mut Diagnostics);
+
+    /// Prefetches the law's per-robot state ([`crate::prefetch`]); nothing by default.
+    fn prefetch(&self) {}
 }
 
 /// A law with its gains: the scenario's base gains and the effective gains, one row for
@@ -154,6 +157,13 @@ macro_rules! each {
 }
 
 impl Controller {
+    pub(crate) fn prefetch(&self) {
+        each!(self, d => {
+            crate::prefetch::slice(&d.eff);
+            d.law.prefetch();
+        })
+    }
+
     pub fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         Ok(match cfg.controller {
             ControllerKind::None => Controller::None(Driven::new(cfg, world)?),

@@ -143,6 +143,16 @@ thread_local! {
 }
 
 impl NodeFormation {
+    pub(crate) fn prefetch(&self) {
+        use crate::prefetch::slice;
+        slice(&self.schedule);
+        slice(&self.goals);
+        slice(&self.deposed_at);
+        slice(&self.walled);
+        slice(&self.blocker_seen);
+        self.escape.prefetch();
+    }
+
     pub fn new(cfg: &ScenarioConfig, world: &World, angle_scale: f64, collision_radius: f64) -> Self {
         let f = cfg.formation.clone().unwrap_or_else(|| toml::from_str("").expect("formation defaults"));
         let default_angle = if f.shape == FormationShape::V { 2.0 * std::f64::consts::FRAC_PI_3 } else { std::f64::consts::FRAC_PI_2 };

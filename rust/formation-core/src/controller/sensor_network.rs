@@ -87,6 +87,15 @@ pub struct SensorNetworkLaw {
 impl Law for SensorNetworkLaw {
     type Gains = SensorNetworkGains;
 
+    fn prefetch(&self) {
+        use crate::prefetch::slice;
+        self.hood.prefetch();
+        slice(&self.member);
+        slice(&self.last_group);
+        slice(&self.level);
+        slice(&self.sums);
+    }
+
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         SensorNetworkGains::from_table(&cfg.gains, cfg.controller.name())?.check()?;
         let (n, m) = (world.n_robots(), world.spec.targets.len());

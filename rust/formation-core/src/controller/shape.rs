@@ -128,6 +128,10 @@ impl ShapeLaw {
 impl Law for ShapeLaw {
     type Gains = ShapeGains;
 
+    fn prefetch(&self) {
+        self.nodes.prefetch();
+    }
+
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         let g = ShapeGains::from_table(&cfg.gains, cfg.controller.name())?;
         Ok(Self { nodes: NodeFormation::new(cfg, world, g.angle_scale, g.collision_radius) })

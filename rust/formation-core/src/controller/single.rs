@@ -112,6 +112,10 @@ impl SingleLaw {
 impl Law for SingleLaw {
     type Gains = SingleGains;
 
+    fn prefetch(&self) {
+        self.escape.prefetch();
+    }
+
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         Ok(Self { options: RotationOptions::from_config(cfg), reach_tolerance: cfg.options.reach_tolerance, escape: EscapeTracker::new(world.n_robots()) })
     }

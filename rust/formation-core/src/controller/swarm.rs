@@ -33,6 +33,11 @@ struct SetsKey {
 }
 
 impl Neighbourhood {
+    pub(crate) fn prefetch(&self) {
+        crate::prefetch::slice(&self.start);
+        crate::prefetch::slice(&self.items);
+    }
+
     pub fn with_capacity(n: usize) -> Self {
         Self { grid: Grid::default(), scratch: Vec::with_capacity(n), start: Vec::with_capacity(n + 1), items: Vec::with_capacity(n * 8), key: None }
     }

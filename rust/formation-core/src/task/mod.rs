@@ -132,6 +132,13 @@ impl Task {
         self.cfg.max_steps.map_or(d, |m| m.min(d))
     }
 
+    /// Prefetches this task's state ahead of its step in a batch ([`crate::prefetch`]).
+    pub(crate) fn prefetch(&self) {
+        crate::prefetch::value(self);
+        self.sim.prefetch();
+        crate::prefetch::slice(&self.rewards.individual);
+    }
+
     pub fn n_robots(&self) -> usize {
         self.sim.n_robots()
     }

@@ -66,6 +66,25 @@ pub struct World {
 }
 
 impl World {
+    /// Prefetches the state a step reads ([`crate::prefetch`]).
+    pub(crate) fn prefetch(&self) {
+        use crate::prefetch::slice;
+        slice(&self.pos);
+        slice(&self.vel);
+        slice(&self.alive);
+        slice(&self.applied_u);
+        slice(&self.broke_last_step);
+        slice(&self.targets);
+        slice(&self.est_pos);
+        slice(&self.est_vel);
+        slice(&self.est_target_pos);
+        slice(&self.est_target_vel);
+        slice(&self.boxes);
+        slice(&self.spec.targets);
+        slice(&self.spec.obstacles);
+        slice(&self.spec.breaks);
+    }
+
     pub fn new(spec: WorldSpec, seed: u64) -> Result<Self, CoreError> {
         let n = spec.start.count();
         let m = spec.targets.len();
