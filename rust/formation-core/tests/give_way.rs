@@ -7,7 +7,8 @@
 //! (3.37) repulsion at any distance), and the two drove into each other (before the
 //! push gave way, `node_formation::YIELD_FRACTION`, each of these runs had a collision:
 //! head on at 4 m/s, down to 1.25 m; `options.literal_push = true` still does, with the
-//! escapes of that release, `trap_stall = false`). Now each reaches, with no collision
+//! escapes of that release, `trap_stall = false`, and its collinear leader,
+//! `literal_heading = true`). Now each reaches, with no collision
 //! and no contact.
 
 mod common;
@@ -34,7 +35,8 @@ fn robots_meeting_head_on_round_an_obstacle_give_way() {
         assert!(m.reached, "{law} case {seed}: reaches (final error {:.0} m)", m.final_tracking_error);
         assert_eq!(m.robot_collisions, 0, "{law} case {seed}: no collision (closest pair {:.2} m)", m.min_robot_distance);
         assert_eq!(m.obstacle_penetrations, 0, "{law} case {seed}: no contact");
-        let mut literal = sweep_case(law, 20, seed, target, velocity, &format!("[options]\nliteral_push = true\ntrap_stall = false\n{tables}"));
+        let mut literal =
+            sweep_case(law, 20, seed, target, velocity, &format!("[options]\nliteral_push = true\ntrap_stall = false\nliteral_heading = true\n{tables}"));
         run(&mut literal);
         assert!(literal.metrics.robot_collisions > 0, "{law} case {seed}: the push as printed collides");
     }

@@ -192,6 +192,12 @@ impl NodeFormation {
         self.leader.leader
     }
 
+    /// The lead was last handed on for hindrance (Algorithm 3.2) and no leader has yet
+    /// got `stall_progress` past where it was handed on (`LeaderState::held_target`).
+    pub fn hindrance_pending(&self) -> bool {
+        self.leader.held_target().is_some()
+    }
+
     /// Which robots are escaping a trap now (`escape.rs`).
     pub fn escaping(&self) -> &[bool] {
         self.escape.escaping_all()

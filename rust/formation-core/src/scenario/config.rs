@@ -538,6 +538,12 @@ pub struct OptionsConfig {
     /// "Followers in a crowd").
     #[serde(default)]
     pub literal_at_target: bool,
+    /// The orientation term −k_l2^t (p_l − p_β) of the collinear leader (3.58): true
+    /// always applied, as printed; false (default, spec [choice]) dropped while the lead
+    /// has been handed on for hindrance at an obstacle that no leader has got past yet
+    /// and the leader has an obstacle within 1.1 r_β (README "Leader hindrance").
+    #[serde(default)]
+    pub literal_heading: bool,
     /// The rotational push: true summed into `u` always, as (2.17) and (3.2) print;
     /// false (default, spec [choice]) it gives way: in the formation laws (ch. 3) the
     /// push round an obstacle or round the robot walling a follower off is dropped while
