@@ -264,16 +264,18 @@ mod tests {
     }
 
     /// A batch (metrics off) follows the same trajectories as single tasks (metrics on),
-    /// across autoresets of a randomized family.
+    /// across autoresets of a randomized family; on two threads 37 tasks step in runs of
+    /// 4 (the last one short), each prefetching the next.
     #[test]
     fn batch_equals_single_tasks_with_metrics() {
         let cfg = shape_family(5, Some(40));
-        let b = 3;
+        let b = 37;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let mut batch = Batch::new(cfg.clone(), b).unwrap();
         let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
         let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
         let mut bufs = BatchBuffers::new(&batch);
-        batch.reset(Some(&[Some(7), Some(8), Some(9)]), None, &mut bufs.obs).unwrap();
+        batch.reset(Some(&(0..b as u64).map(|i| Some(7 + i)).collect::<Vec<_>>()), None, &mut bufs.obs).unwrap();
         for (i, t) in singles.iter_mut().enumerate() {
             t.seed(7 + i as u64);
             t.reset().unwrap();
@@ -282,7 +284,7 @@ mod tests {
         let mut resets = 0;
         for step in 0..100 {
             let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
-            batch.step(&act, true, bufs.out()).unwrap();
+            pool.install(|| batch.step(&act, true, bufs.out())).unwrap();
             let (rw, rs, obs) = (&bufs.reward, &bufs.reset, &bufs.obs);
             resets += rs.iter().filter(|r| **r).count();
             for (i, t) in singles.iter_mut().enumerate() {
