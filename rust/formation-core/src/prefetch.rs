@@ -31,3 +31,11 @@ pub(crate) fn value<T>(x: &T) {
 pub(crate) fn slice<T>(s: &[T]) {
     bytes(s.as_ptr().cast(), std::mem::size_of_val(s));
 }
+
+/// Prefetches the elements of each slice (or `Vec`) given.
+macro_rules! slices {
+    ($($s:expr),+ $(,)?) => {
+        $($crate::prefetch::slice(&$s);)+
+    };
+}
+pub(crate) use slices;

@@ -81,8 +81,7 @@ impl Sim {
         self.world.prefetch();
         self.diag.prefetch();
         self.controller.prefetch();
-        crate::prefetch::slice(&self.u_avf);
-        crate::prefetch::slice(&self.u);
+        crate::prefetch::slices!(self.u_avf, self.u);
     }
 
     pub fn n_robots(&self) -> usize {

@@ -199,8 +199,7 @@ impl Law for CooperativeLaw {
     fn prefetch(&self) {
         self.hood.prefetch();
         self.escape.prefetch();
-        crate::prefetch::slice(&self.goal);
-        crate::prefetch::slice(&self.own);
+        crate::prefetch::slices!(self.goal, self.own);
     }
 
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {

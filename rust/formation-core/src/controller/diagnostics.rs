@@ -62,20 +62,21 @@ pub struct Diagnostics {
 impl Diagnostics {
     /// Prefetches the per-robot and per-node vectors ([`crate::prefetch`]).
     pub(crate) fn prefetch(&self) {
-        use crate::prefetch::slice;
-        slice(&self.role);
-        slice(&self.node);
-        slice(&self.nodes);
-        slice(&self.node_vel);
-        slice(&self.node_acc);
-        slice(&self.node_active);
-        slice(&self.group);
-        slice(&self.group_leader);
-        slice(&self.energy_level);
-        slice(&self.rot_dir);
-        slice(&self.rot_mag);
-        slice(&self.neighbour_start);
-        slice(&self.neighbours);
+        crate::prefetch::slices!(
+            self.role,
+            self.node,
+            self.nodes,
+            self.node_vel,
+            self.node_acc,
+            self.node_active,
+            self.group,
+            self.group_leader,
+            self.energy_level,
+            self.rot_dir,
+            self.rot_mag,
+            self.neighbour_start,
+            self.neighbours
+        );
     }
 
     pub fn new(n: usize, obstacles: usize, targets: usize) -> Self {

@@ -59,16 +59,7 @@ pub struct EscapeTracker {
 
 impl EscapeTracker {
     pub(crate) fn prefetch(&self) {
-        use crate::prefetch::slice;
-        slice(&self.escaping);
-        slice(&self.e_ref);
-        slice(&self.t_ref);
-        slice(&self.e_onset);
-        slice(&self.t_near);
-        slice(&self.dir);
-        slice(&self.goal0);
-        slice(&self.p0);
-        slice(&self.q_ref);
+        crate::prefetch::slices!(self.escaping, self.e_ref, self.t_ref, self.e_onset, self.t_near, self.dir, self.goal0, self.p0, self.q_ref);
     }
 
     pub fn new(n: usize) -> Self {

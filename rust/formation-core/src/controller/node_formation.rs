@@ -144,12 +144,7 @@ thread_local! {
 
 impl NodeFormation {
     pub(crate) fn prefetch(&self) {
-        use crate::prefetch::slice;
-        slice(&self.schedule);
-        slice(&self.goals);
-        slice(&self.deposed_at);
-        slice(&self.walled);
-        slice(&self.blocker_seen);
+        crate::prefetch::slices!(self.schedule, self.goals, self.deposed_at, self.walled, self.blocker_seen);
         self.escape.prefetch();
     }
 

@@ -88,12 +88,8 @@ impl Law for SensorNetworkLaw {
     type Gains = SensorNetworkGains;
 
     fn prefetch(&self) {
-        use crate::prefetch::slice;
         self.hood.prefetch();
-        slice(&self.member);
-        slice(&self.last_group);
-        slice(&self.level);
-        slice(&self.sums);
+        crate::prefetch::slices!(self.member, self.last_group, self.level, self.sums);
     }
 
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {

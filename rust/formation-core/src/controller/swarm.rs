@@ -34,8 +34,7 @@ struct SetsKey {
 
 impl Neighbourhood {
     pub(crate) fn prefetch(&self) {
-        crate::prefetch::slice(&self.start);
-        crate::prefetch::slice(&self.items);
+        crate::prefetch::slices!(self.start, self.items);
     }
 
     pub fn with_capacity(n: usize) -> Self {

@@ -68,21 +68,22 @@ pub struct World {
 impl World {
     /// Prefetches the state a step reads ([`crate::prefetch`]).
     pub(crate) fn prefetch(&self) {
-        use crate::prefetch::slice;
-        slice(&self.pos);
-        slice(&self.vel);
-        slice(&self.alive);
-        slice(&self.applied_u);
-        slice(&self.broke_last_step);
-        slice(&self.targets);
-        slice(&self.est_pos);
-        slice(&self.est_vel);
-        slice(&self.est_target_pos);
-        slice(&self.est_target_vel);
-        slice(&self.boxes);
-        slice(&self.spec.targets);
-        slice(&self.spec.obstacles);
-        slice(&self.spec.breaks);
+        crate::prefetch::slices!(
+            self.pos,
+            self.vel,
+            self.alive,
+            self.applied_u,
+            self.broke_last_step,
+            self.targets,
+            self.est_pos,
+            self.est_vel,
+            self.est_target_pos,
+            self.est_target_vel,
+            self.boxes,
+            self.spec.targets,
+            self.spec.obstacles,
+            self.spec.breaks
+        );
     }
 
     pub fn new(spec: WorldSpec, seed: u64) -> Result<Self, CoreError> {
