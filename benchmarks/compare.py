@@ -175,7 +175,7 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
             f"ours VectorEnv × {b}, {'AVF acting' if avf else 'random'}",
             (lambda b=b, avf=avf: _ours_vector(b, avf)),
         )
-        for b in (1024, 4096)
+        for b in (8, 1024, 4096)
         for avf in (False, True)
     },
 }

@@ -16,6 +16,10 @@ from formation_env.envs import spec as S
 from formation_env.envs.vector_env import FormationVectorEnv
 
 
+# One step's info keys, in the order `step_wait` zips the values.
+_INFO_KEYS = (*S.TERM_KEYS, "is_success", "TimeLimit.truncated")
+
+
 class FormationSB3VecEnv(VecEnv):
     """Arguments as :class:`FormationVectorEnv` (``max_episode_steps`` is the time
     limit; ``autoreset_mode`` is always SB3's: reset in the same step)."""
@@ -56,14 +60,12 @@ class FormationSB3VecEnv(VecEnv):
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         v = self._venv
         assert self._actions is not None, "step_async() must come before step_wait()"
-        obs, reward, terminated, truncated, _ = v.step(np.asarray(self._actions, dtype=np.float32))
+        v._step_native(np.asarray(self._actions, dtype=np.float32))
+        obs, reward, terminated, truncated = v._flat, v._reward, v._terminated, v._truncated
         dones = terminated | truncated
-        cols = [c.tolist() for c in v._terms.T]
+        cols = v._terms.T.tolist()
         timeout = (truncated & ~terminated).tolist()
-        infos: list[dict[str, Any]] = [
-            {**dict(zip(S.TERM_KEYS, row[:-2])), "is_success": row[-2], "TimeLimit.truncated": row[-1]}
-            for row in zip(*cols, v._success.tolist(), timeout)
-        ]
+        infos: list[dict[str, Any]] = [dict(zip(_INFO_KEYS, row)) for row in zip(*cols, v._success.tolist(), timeout)]
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = v._final_obs[i].reshape(-1).copy()
             self.reset_infos[i] = {}

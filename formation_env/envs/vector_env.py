@@ -118,6 +118,14 @@ class FormationVectorEnv(VectorEnv):
         return (self._flat.copy() if self.copy else self._flat), {}
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        self._step_native(actions)
+        infos = self._infos()
+        if self.copy:
+            return self._flat, self._reward.copy(), self._terminated.copy(), self._truncated.copy(), infos
+        return self._flat, self._reward, self._terminated, self._truncated, infos
+
+    def _step_native(self, actions: np.ndarray) -> None:
+        """The native step into the env's buffers (infos not built: the SB3 wrapper builds its own)."""
         # With `copy`, each step's observations go into a fresh array, which is returned as
         # is (no second pass over it); nothing writes into an array once returned.
         obs = np.empty_like(self._obs) if self.copy else self._obs
@@ -125,19 +133,15 @@ class FormationVectorEnv(VectorEnv):
                          self._reward, self._agent_reward, self._alive, self._terms, self._terminated, self._truncated,
                          self._success, self._reset)
         self._obs, self._flat = obs, obs.reshape(self.num_envs, -1)
-        infos = self._infos()
-        if self.copy:
-            return self._flat, self._reward.copy(), self._terminated.copy(), self._truncated.copy(), infos
-        return self._flat, self._reward, self._terminated, self._truncated, infos
 
     def _infos(self) -> dict[str, Any]:
         """Infos laid out exactly as ``SyncVectorEnv`` lays out the single envs' infos."""
         reset = self._reset
-        live = ~reset
+        n_reset = int(np.count_nonzero(reset))
         infos: dict[str, Any] = {}
-        if live.any():
-            infos = _columns(self._terms, self._success, live)
-        if reset.any():
+        if n_reset < self.num_envs:
+            infos = _columns(self._terms, self._success, ~reset)
+        if n_reset > 0:
             final = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(reset):
                 final[i] = self._final_obs[i].reshape(-1).copy()
@@ -167,12 +171,16 @@ class FormationVectorEnv(VectorEnv):
 
 
 def _columns(terms: np.ndarray, success: np.ndarray, mask: np.ndarray) -> dict[str, Any]:
+    # Two array operations for every key (rows of fresh arrays), not two per key: the
+    # infos cost about as much as stepping 8 envs when built key by key.
+    values = np.where(mask, terms.T, 0.0)
+    flags = np.repeat(mask[None, :], len(S.TERM_KEYS) + 1, axis=0)
     out: dict[str, Any] = {}
     for k, key in enumerate(S.TERM_KEYS):
-        out[key] = np.where(mask, terms[:, k], 0.0)
-        out["_" + key] = mask.copy()
+        out[key] = values[k]
+        out["_" + key] = flags[k]
     out["is_success"] = success & mask
-    out["_is_success"] = mask.copy()
+    out["_is_success"] = flags[-1]
     return out
 
 

@@ -89,6 +89,10 @@ pub struct Batch {
 
 /// Below this many tasks per thread the batch runs sequentially.
 const MIN_PER_THREAD: usize = 4;
+/// A batch of fewer robots in all steps on the calling thread: handing a step to the
+/// pool and waking it costs about as much as stepping ~250 robots (B = 4 × 9 robots ran
+/// 2–3× slower through the pool than in a plain loop on the 2-core machine).
+const PARALLEL_MIN_ROBOTS: usize = 256;
 /// A step splits the batch into at least this many runs per thread (for balance) of at
 /// most `MAX_RUN` tasks.
 const RUNS_PER_THREAD: usize = 4;
@@ -117,6 +121,11 @@ impl Batch {
         &self.tasks[0]
     }
 
+    /// Whether a step is worth handing to the thread pool (results are the same either way).
+    fn parallel(&self) -> bool {
+        rayon::current_num_threads() > 1 && self.len() * self.task0().n_robots() >= PARALLEL_MIN_ROBOTS
+    }
+
     /// Flat length of one task's action.
     pub fn action_len(&self) -> usize {
         let (r, c) = self.task0().action_shape();
@@ -138,7 +147,7 @@ impl Batch {
             return Err(CoreError::bad_value("reset_mask", format!("length {}", m.len()), format!("must have length num_envs = {b}")));
         }
         let od = self.task0().n_robots() * self.task0().obs_dim();
-        self.tasks.par_iter_mut().zip(obs.par_chunks_mut(od)).enumerate().with_min_len(MIN_PER_THREAD).try_for_each(|(i, (t, o))| {
+        let reset_one = |(i, (t, o)): (usize, (&mut Task, &mut [f32]))| {
             if mask.is_none_or(|m| m[i]) {
                 if let Some(s) = streams.and_then(|s| s[i]) {
                     t.seed(s);
@@ -147,7 +156,12 @@ impl Batch {
                 t.observe(o);
             }
             Ok(())
-        })
+        };
+        if self.parallel() {
+            self.tasks.par_iter_mut().zip(obs.par_chunks_mut(od)).enumerate().with_min_len(MIN_PER_THREAD).try_for_each(reset_one)
+        } else {
+            self.tasks.iter_mut().zip(obs.chunks_mut(od)).enumerate().try_for_each(reset_one)
+        }
     }
 
     /// Steps every task with its row of `actions` (B × action_len). All actions and
@@ -158,16 +172,17 @@ impl Batch {
         if actions.len() != a * b {
             return Err(CoreError::action("actions", format!("expected {} values ({b} envs × {a}), got {}", a * b, actions.len())));
         }
-        // Checked in parallel; only a failure scans in order for the first bad env. Every
+        // Checked first (in parallel for a large batch); only a failure scans in order for the first bad env. Every
         // task has the first one's action shape, so the check reads no more of a task
         // than its episode flags.
         let (rows, cols) = self.task0().action_shape();
-        let ok = self
-            .tasks
-            .par_iter()
-            .zip(actions.par_chunks(a.max(1)))
-            .with_min_len(MIN_PER_THREAD)
-            .all(|(t, act)| t.check_state().is_ok() && action::check(act, rows, cols).is_ok());
+        let parallel = self.parallel();
+        let valid = |(t, act): (&Task, &[f32])| t.check_state().is_ok() && action::check(act, rows, cols).is_ok();
+        let ok = if parallel {
+            self.tasks.par_iter().zip(actions.par_chunks(a.max(1))).with_min_len(MIN_PER_THREAD).all(valid)
+        } else {
+            self.tasks.iter().zip(actions.chunks(a.max(1))).all(valid)
+        };
         if !ok {
             for (i, (t, act)) in self.tasks.iter().zip(actions.chunks(a.max(1))).enumerate() {
                 t.check(act).map_err(|e| with_env(e, i))?;
@@ -175,10 +190,36 @@ impl Batch {
         }
         let n = self.task0().n_robots();
         let od = n * self.task0().obs_dim();
-        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset } = out;
         // Runs of tasks stepped in order on one thread, so that each can prefetch the
         // next one's state (scattered over the heap; the cache misses of a large batch).
-        let run = (b / (RUNS_PER_THREAD * rayon::current_num_threads())).clamp(1, MAX_RUN);
+        let run = if parallel { (b / (RUNS_PER_THREAD * rayon::current_num_threads())).clamp(1, MAX_RUN) } else { b };
+        // Run c: its tasks, their actions and their rows of the buffers.
+        let step_run = |c: usize, ts: &mut [Task], act: &[f32], out: BatchOut<'_>| -> Result<()> {
+            for k in 0..ts.len() {
+                if let Some(next) = ts.get(k + 1) {
+                    next.prefetch();
+                }
+                // Task k's rows of the run's buffers, `w` values to a task.
+                let (i, row) = (c * run + k, |w: usize| k * w..(k + 1) * w);
+                let t = &mut ts[k];
+                let r = t.step_checked(&act[row(a)]).map_err(|e| with_env(e, i))?;
+                t.agent_rewards(&mut out.agent_reward[row(n)]);
+                out.alive[row(n)].copy_from_slice(&t.sim.world.alive);
+                out.terms[row(5)].copy_from_slice(&t.rewards.terms());
+                (out.reward[k], out.terminated[k], out.truncated[k], out.success[k]) = (r.reward, r.terminated, r.truncated, r.success);
+                out.reset[k] = autoreset && (r.terminated || r.truncated);
+                if out.reset[k] {
+                    t.observe(&mut out.final_obs[row(od)]);
+                    t.reset().map_err(|e| with_env(e, i))?;
+                }
+                t.observe(&mut out.obs[row(od)]);
+            }
+            Ok(())
+        };
+        if !parallel {
+            return step_run(0, &mut self.tasks, actions, out);
+        }
+        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset } = out;
         self.tasks
             .par_chunks_mut(run)
             .zip(actions.par_chunks(run * a.max(1)))
@@ -193,27 +234,8 @@ impl Batch {
             .zip(success.par_chunks_mut(run))
             .zip(reset.par_chunks_mut(run))
             .enumerate()
-            .try_for_each(|(c, (((((((((((ts, act), o), fo), ar), al), te), rw), tm), tr), sc), rs))| {
-                for k in 0..ts.len() {
-                    if let Some(next) = ts.get(k + 1) {
-                        next.prefetch();
-                    }
-                    // Task k's rows of the run's buffers, `w` values to a task.
-                    let (i, row) = (c * run + k, |w: usize| k * w..(k + 1) * w);
-                    let t = &mut ts[k];
-                    let r = t.step_checked(&act[row(a)]).map_err(|e| with_env(e, i))?;
-                    t.agent_rewards(&mut ar[row(n)]);
-                    al[row(n)].copy_from_slice(&t.sim.world.alive);
-                    te[row(5)].copy_from_slice(&t.rewards.terms());
-                    (rw[k], tm[k], tr[k], sc[k]) = (r.reward, r.terminated, r.truncated, r.success);
-                    rs[k] = autoreset && (r.terminated || r.truncated);
-                    if rs[k] {
-                        t.observe(&mut fo[row(od)]);
-                        t.reset().map_err(|e| with_env(e, i))?;
-                    }
-                    t.observe(&mut o[row(od)]);
-                }
-                Ok(())
+            .try_for_each(|(c, (((((((((((ts, act), obs), final_obs), agent_reward), alive), terms), reward), terminated), truncated), success), reset))| {
+                step_run(c, ts, act, BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset })
             })
     }
 }
@@ -246,59 +268,69 @@ mod tests {
         }
     }
 
-    /// Bad actions in several envs: the error names the first, and no task moved.
+    /// Bad actions in several envs: the error names the first, and no task moved, through
+    /// the pool (40 × 9 robots) and on the calling thread (40 × 4).
     #[test]
     fn bad_actions_name_the_first_bad_env_and_change_nothing() {
-        let b = 40;
-        let mut batch = Batch::new(shape_family(4, None), b).unwrap();
-        let a = batch.action_len();
-        let mut bufs = BatchBuffers::new(&batch);
-        batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut bufs.obs).unwrap();
-        let before: Vec<_> = batch.tasks.iter().map(|t| t.sim.world.pos.clone()).collect();
-        let mut act = vec![0.1f32; a * b];
-        act[37 * a + 3] = f32::INFINITY;
-        act[9 * a + 1] = f32::NAN;
-        let err = batch.step(&act, true, bufs.out()).unwrap_err().to_string();
-        assert!(err.contains("action[9]") && err.contains("NaN"), "{err}");
-        assert!(batch.tasks.iter().zip(&before).all(|(t, p)| &t.sim.world.pos == p));
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for (robots, parallel) in [(9, true), (4, false)] {
+            let b = 40;
+            let mut batch = Batch::new(shape_family(robots, None), b).unwrap();
+            assert_eq!(pool.install(|| batch.parallel()), parallel);
+            let a = batch.action_len();
+            let mut bufs = BatchBuffers::new(&batch);
+            batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut bufs.obs).unwrap();
+            let before: Vec<_> = batch.tasks.iter().map(|t| t.sim.world.pos.clone()).collect();
+            let mut act = vec![0.1f32; a * b];
+            act[37 * a + 3] = f32::INFINITY;
+            act[9 * a + 1] = f32::NAN;
+            let err = pool.install(|| batch.step(&act, true, bufs.out())).unwrap_err().to_string();
+            assert!(err.contains("action[9]") && err.contains("NaN"), "{err}");
+            assert!(batch.tasks.iter().zip(&before).all(|(t, p)| &t.sim.world.pos == p));
+        }
     }
 
     /// A batch (metrics off) follows the same trajectories as single tasks (metrics on),
-    /// across autoresets of a randomized family; on two threads 37 tasks step in runs of
-    /// 4 (the last one short), each prefetching the next.
+    /// across autoresets of a randomized family: on two threads 37 tasks of 9 robots step
+    /// in runs of 4 (the last one short), each prefetching the next; 6 tasks of 5 robots
+    /// step on the calling thread.
     #[test]
     fn batch_equals_single_tasks_with_metrics() {
-        let cfg = shape_family(5, Some(40));
-        let b = 37;
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let mut batch = Batch::new(cfg.clone(), b).unwrap();
-        let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
-        let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
-        let mut bufs = BatchBuffers::new(&batch);
-        batch.reset(Some(&(0..b as u64).map(|i| Some(7 + i)).collect::<Vec<_>>()), None, &mut bufs.obs).unwrap();
-        for (i, t) in singles.iter_mut().enumerate() {
-            t.seed(7 + i as u64);
-            t.reset().unwrap();
-        }
-        let mut one = vec![0.0f32; n * d];
-        let mut resets = 0;
-        for step in 0..100 {
-            let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
-            pool.install(|| batch.step(&act, true, bufs.out())).unwrap();
-            let (rw, rs, obs) = (&bufs.reward, &bufs.reset, &bufs.obs);
-            resets += rs.iter().filter(|r| **r).count();
+        for (b, robots, parallel) in [(37, 9, true), (6, 5, false)] {
+            let cfg = shape_family(robots, Some(40));
+            let mut batch = Batch::new(cfg.clone(), b).unwrap();
+            assert_eq!(pool.install(|| batch.parallel()), parallel);
+            let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
+            let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
+            let mut bufs = BatchBuffers::new(&batch);
+            pool.install(|| batch.reset(Some(&(0..b as u64).map(|i| Some(7 + i)).collect::<Vec<_>>()), None, &mut bufs.obs)).unwrap();
+            let mut one = vec![0.0f32; n * d];
             for (i, t) in singles.iter_mut().enumerate() {
-                let r = t.step(&act[i * a..(i + 1) * a]).unwrap();
-                assert_eq!(r.reward.to_bits(), rw[i].to_bits(), "step {step} env {i}");
-                if r.terminated || r.truncated {
-                    t.reset().unwrap();
-                }
+                t.seed(7 + i as u64);
+                t.reset().unwrap();
                 t.observe(&mut one);
-                assert_eq!(one, obs[i * n * d..(i + 1) * n * d], "step {step} env {i}");
+                assert_eq!(one, bufs.obs[i * n * d..(i + 1) * n * d], "reset env {i}");
             }
+            let mut resets = 0;
+            for step in 0..100 {
+                let act: Vec<f32> = (0..a * b).map(|k| (((k * 7 + step * 13) % 17) as f32 / 8.0) - 1.0).collect();
+                pool.install(|| batch.step(&act, true, bufs.out())).unwrap();
+                let (rw, rs, obs) = (&bufs.reward, &bufs.reset, &bufs.obs);
+                resets += rs.iter().filter(|r| **r).count();
+                for (i, t) in singles.iter_mut().enumerate() {
+                    let r = t.step(&act[i * a..(i + 1) * a]).unwrap();
+                    assert_eq!(r.reward.to_bits(), rw[i].to_bits(), "step {step} env {i}");
+                    if r.terminated || r.truncated {
+                        t.reset().unwrap();
+                    }
+                    t.observe(&mut one);
+                    assert_eq!(one, obs[i * n * d..(i + 1) * n * d], "step {step} env {i}");
+                }
+            }
+            assert!(resets >= b, "every env should have been reset at least once, got {resets} resets");
+            assert!(batch.tasks.iter().all(|t| !t.sim.metrics_enabled()));
+            assert!(singles.iter().all(|t| t.sim.metrics_enabled()));
         }
-        assert!(resets >= b, "every env should have been reset at least once, got {resets} resets");
-        assert!(batch.tasks.iter().all(|t| !t.sim.metrics_enabled()));
-        assert!(singles.iter().all(|t| t.sim.metrics_enabled()));
     }
 }
