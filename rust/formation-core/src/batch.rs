@@ -172,9 +172,9 @@ impl Batch {
         if actions.len() != a * b {
             return Err(CoreError::action("actions", format!("expected {} values ({b} envs × {a}), got {}", a * b, actions.len())));
         }
-        // Checked first (in parallel for a large batch); only a failure scans in order for the first bad env. Every
-        // task has the first one's action shape, so the check reads no more of a task
-        // than its episode flags.
+        // Checked first (in parallel for a large batch); only a failure scans in order
+        // for the first bad env. Every task has the first one's action shape, so the
+        // check reads no more of a task than its episode flags.
         let (rows, cols) = self.task0().action_shape();
         let parallel = self.parallel();
         let valid = |(t, act): (&Task, &[f32])| t.check_state().is_ok() && action::check(act, rows, cols).is_ok();
