@@ -13,7 +13,10 @@ cycled through, for every simulator alike; episodes that end are reset inside th
 loop, as in training. All rows have 9 agents; ours run the ShapeFormation-v0 family
 (9 robots, 0–3 circular obstacles, a moving target), with random accelerations and
 again with the analytic AVF controller acting (residual mode, zero residual: the
-controller's u is computed in Rust inside the same native step call).
+controller's u is computed in Rust inside the same native step call). Two more rows
+run one preset (`FLOOR_PRESET`) with its formation controller and again with controller
+"none": the difference is what the controller's per-step update (nodes, roles, errors,
+which the observations and rewards read) costs.
 """
 
 from __future__ import annotations
@@ -31,6 +34,9 @@ import numpy as np
 
 N_AGENTS = 9
 POOL = 64  # pre-drawn actions cycled through
+# 9 robots, 3 obstacles, sensing noise, the shape controller: run again with controller
+# "none" it shows what a step costs without the formation controller's update.
+FLOOR_PRESET = "ch3_noise_obstacles"
 
 
 def _timed(step: Callable[[int], int], seconds: float, warmup: float) -> tuple[float, int]:
@@ -102,12 +108,19 @@ def _ours_parallel(avf: bool) -> tuple[Callable[[int], int], int, int]:
     return _parallel_stepper(env, pool), 1, N_AGENTS
 
 
-def _ours_vector(n_envs: int, avf: bool) -> tuple[Callable[[int], int], int, int]:
+def _ours_vector(n_envs: int, avf: bool, controller: str | None = None) -> tuple[Callable[[int], int], int, int]:
+    """The ShapeFormation-v0 family, or with `controller` the FLOOR_PRESET scenario run by it."""
     import gymnasium as gym
 
     import formation_env  # noqa: F401
 
-    envs = gym.make_vec("formation_env/ShapeFormation-v0", n_envs, action_mode="residual" if avf else "acceleration")
+    mode = "residual" if avf else "acceleration"
+    if controller is None:
+        envs = gym.make_vec("formation_env/ShapeFormation-v0", n_envs, action_mode=mode)
+    else:
+        from formation_env.envs import FormationVectorEnv
+
+        envs = FormationVectorEnv(n_envs, FLOOR_PRESET, mode, overrides={"controller": controller})
     envs.reset(seed=0)
     rng = np.random.default_rng(0)
     shape = envs.action_space.shape
@@ -178,6 +191,12 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         for b in (8, 1024, 4096)
         for avf in (False, True)
     },
+    # What the formation controller's update costs a step: one preset, with and without it.
+    "ours_vector_4096_preset": (f"ours VectorEnv × 4096, {FLOOR_PRESET}, random", lambda: _ours_vector(4096, False, "shape")),
+    "ours_vector_4096_preset_none": (
+        f"ours VectorEnv × 4096, {FLOOR_PRESET} without a controller, random",
+        lambda: _ours_vector(4096, False, "none"),
+    ),
 }
 
 # Each of our rows against the comparison row the issue names.
@@ -190,6 +209,8 @@ BASELINE = {
     "ours_vector_1024_avf": "vmas_navigation_1024",
     "ours_vector_4096": "vmas_navigation_4096",
     "ours_vector_4096_avf": "vmas_navigation_4096",
+    "ours_vector_4096_preset": "vmas_navigation_4096",
+    "ours_vector_4096_preset_none": "vmas_navigation_4096",
 }
 
 

@@ -5,7 +5,8 @@
 //! - `controller/<name>/N`: one full `Sim::step(Action::Avf)` (control → world →
 //!   controller update → metrics) of each of the six controllers, N ∈ {9, …, 10 000};
 //! - `batch/...`: `Batch::step` of B tasks of 9 robots and 5 obstacles (observations,
-//!   rewards, autoreset), random actions and the analytic controller (residual 0).
+//!   rewards, autoreset), random actions and the analytic controller (residual 0), and
+//!   random actions without a controller (`random_none`: no formation update).
 //!
 //! Scenarios come from `common/scenarios.rs` (lattice swarms at their working density).
 //! Throughput is reported per step (elements = 1 step).
@@ -21,7 +22,7 @@ use formation_core::batch::{Batch, BatchBuffers};
 use formation_core::math::Vec2;
 use formation_core::observe::ObsConfig;
 use formation_core::reward::RewardConfig;
-use formation_core::scenario::parse;
+use formation_core::scenario::{ControllerKind, parse};
 use formation_core::task::{ActionConfig, ActionMode, Source, TaskConfig};
 use formation_core::{Action, Sim};
 
@@ -80,9 +81,11 @@ fn controllers(c: &mut Criterion) {
     }
 }
 
-/// The 9-robot, 5-obstacle task of the environment comparisons (shape controller).
-fn task_config(mode: ActionMode) -> TaskConfig {
-    let cfg = parse(&scenarios::scenario("shape", 9, 5, 1, false)).unwrap();
+/// The 9-robot, 5-obstacle task of the environment comparisons, run by the shape
+/// controller or by `ControllerKind::None` (the same swarm, obstacles and target).
+fn task_config(controller: ControllerKind, mode: ActionMode) -> TaskConfig {
+    let mut cfg = parse(&scenarios::scenario("shape", 9, 5, 1, false)).unwrap();
+    cfg.controller = controller;
     TaskConfig {
         source: Source::Fixed(Box::new(cfg)),
         action: ActionConfig { mode, ..ActionConfig::default() },
@@ -96,9 +99,16 @@ fn task_config(mode: ActionMode) -> TaskConfig {
 
 fn batch(c: &mut Criterion) {
     let mut g = c.benchmark_group("batch");
-    for (label, mode, sizes) in [("random", ActionMode::Acceleration, &[1usize, 64, 1024, 4096][..]), ("avf", ActionMode::Residual, &[1024, 4096][..])] {
+    // `random_none`: the same task without a controller, so without the formation
+    // controller's per-step update that the observations and rewards otherwise read.
+    let cases = [
+        ("random", ControllerKind::Shape, ActionMode::Acceleration, &[1usize, 64, 1024, 4096][..]),
+        ("avf", ControllerKind::Shape, ActionMode::Residual, &[1024, 4096][..]),
+        ("random_none", ControllerKind::None, ActionMode::Acceleration, &[1024, 4096][..]),
+    ];
+    for (label, controller, mode, sizes) in cases {
         for &b in sizes {
-            let mut batch = Batch::new(task_config(mode), b).unwrap();
+            let mut batch = Batch::new(task_config(controller, mode), b).unwrap();
             let mut buf = BatchBuffers::new(&batch);
             batch.reset(Some(&(0..b as u64).map(Some).collect::<Vec<_>>()), None, &mut buf.obs).unwrap();
             // Random actions in [-1, 1] (a fixed table, cycled); residual mode uses 0 = AVF.
