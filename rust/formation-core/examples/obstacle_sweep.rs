@@ -6,13 +6,17 @@
 //! walls in line with a 30-160 m gap, or a field of 4-9 circles (or nothing, `none`).
 //! A case fails unless the controller reaches its goal within 1500 s with no collision
 //! and no obstacle contact; the summary also counts the runs of a formation that end
-//! with its formation error above `options.formation_tolerance` ("unformed").
+//! with its formation error above `options.formation_tolerance` ("unformed"). Every
+//! case runs under each profile of `--profile` (both by default), and the summary has
+//! one line per profile.
 //!
 //! ```text
 //! cargo run --release -p formation-core --example obstacle_sweep -- --controller shape
-//!     [--kind wall|u|gap|field|none] [--cases 200] [--robots N] [--extra '[options]\nstall_progress = 0.0'] [--print K]
+//!     [--kind wall|u|gap|field|none] [--cases 200] [--robots N] [--profile dissertation,robust]
+//!     [--extra '[options.rules]\ngive_way = false'] [--print K]
 //! ```
 
+use formation_core::scenario::apply_overrides;
 use formation_core::{Action, Sim};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -111,9 +115,22 @@ fn main() {
         print!("{}", case(&controller, &kind, k, robots, &extra).1);
         return;
     }
+    let profiles = arg(&args, "--profile").unwrap_or_else(|| "dissertation,robust".into());
+    let mut summary = Vec::new();
+    for profile in profiles.split(',') {
+        summary.push(sweep(&controller, &kind, cases, robots, &extra, profile));
+    }
+    for line in summary {
+        println!("{line}");
+    }
+}
+
+/// Runs every case under `profile` and returns the summary line.
+fn sweep(controller: &str, kind: &str, cases: u64, robots: Option<usize>, extra: &str, profile: &str) -> String {
     let (mut fails, mut touched, mut collided, mut unformed) = (0, 0, 0, 0);
     for k in 0..cases {
-        let (n, text) = case(&controller, &kind, k, robots, &extra);
+        let (n, text) = case(controller, kind, k, robots, extra);
+        let text = apply_overrides(&text, &[("options.profile".into(), format!("\"{profile}\""))]).expect("the profile is a string");
         let mut sim = Sim::from_toml(&text, Some(k)).unwrap_or_else(|e| panic!("case {k}: {e}"));
         let (mut handovers, mut leader) = (0, sim.diag.leader);
         while !sim.finished() {
@@ -126,13 +143,13 @@ fn main() {
         // Formations only (NaN elsewhere): the shape not held at the end of the run.
         if m.final_formation_error > sim.config.options.formation_tolerance {
             unformed += 1;
-            println!("UNFORMED case {k}: {n} robots, final formation error {:.1} m", m.final_formation_error);
+            println!("{profile} UNFORMED case {k}: {n} robots, final formation error {:.1} m", m.final_formation_error);
         }
         collided += usize::from(m.robot_collisions > 0);
         if !(m.time_to_reach.is_some() && m.robot_collisions == 0 && m.obstacle_penetrations == 0) {
             fails += 1;
             println!(
-                "FAIL case {k}: {n} robots, reached {:?}, final error {:.0} m, collisions {}, contacts {}, leader changes {handovers}",
+                "{profile} FAIL case {k}: {n} robots, reached {:?}, final error {:.0} m, collisions {}, contacts {}, leader changes {handovers}",
                 m.time_to_reach.map(f64::round),
                 m.final_tracking_error,
                 m.robot_collisions,
@@ -140,5 +157,5 @@ fn main() {
             );
         }
     }
-    println!("{controller} {kind}: {fails}/{cases} fail ({touched} with obstacle contact, {collided} with collisions); {unformed} end unformed");
+    format!("{controller} {kind} {profile}: {fails}/{cases} fail ({touched} with obstacle contact, {collided} with collisions); {unformed} end unformed")
 }

@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! cargo run --release -p formation-core --example swarm_state -- [--controller cooperative]
-//!     [--robots 30] [--steps 3000] [--every 1000] [--mean] [--max-accel 20] [--literal-links]
+//!     [--robots 30] [--steps 3000] [--every 1000] [--mean] [--max-accel 20] [--profile dissertation|robust]
 //! ```
 
 #[path = "../benches/common/scenarios.rs"]
@@ -14,7 +14,7 @@ mod scenarios;
 
 use std::time::Instant;
 
-use formation_core::scenario::{ObstacleSharing, parse};
+use formation_core::scenario::{ObstacleSharing, Profile, parse};
 use formation_core::world::World;
 use formation_core::{Action, Sim};
 
@@ -50,7 +50,7 @@ fn main() {
         config.options.share_obstacles = ObstacleSharing::Mean;
     }
     config.robots.max_accel = arg(&args, "--max-accel", config.robots.max_accel);
-    config.options.literal_links = args.iter().any(|a| a == "--literal-links");
+    config.options.profile = if arg(&args, "--profile", "dissertation".to_string()) == "robust" { Profile::Robust } else { Profile::Dissertation };
     let mut sim = Sim::new(config, Some(1)).expect("valid scenario");
     println!("{controller}, {n} robots, 5 obstacles");
     println!("| step | steps/s | closest pair, m | pairs in contact | robots within 10 m | distance to target, m |");

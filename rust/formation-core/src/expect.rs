@@ -1,6 +1,11 @@
 //! Expectations: what the dissertation reports for an experiment, declared in the
 //! scenario's `[[expect]]` tables and checked on a run — one mechanism for the tests,
 //! the CLI's `reproduce` report and users' own scenarios.
+//!
+//! The tolerance rule: a claim holds when its statistic is within
+//! `max(floor, 10 % of |reported|)` of the reported number, the floor being 10 s for
+//! times, 2 m for distances, 0.1 m/s for speeds and 0.05 rad for angles; counts (robots,
+//! groups, collisions, hand-overs) hold exactly. `compare` says which side counts.
 
 use serde::{Deserialize, Serialize};
 
@@ -8,8 +13,94 @@ use crate::controller::{Diagnostics, Role};
 use crate::field::hold_heading::heading_error;
 use crate::math::{Vec2, cross};
 use crate::metrics::Metrics;
-use crate::scenario::{ExpectConfig, Quantity, Stat};
+use crate::scenario::{Compare, ExpectConfig, Quantity, Stat};
 use crate::world::World;
+
+/// The unit of an expectation's statistic, which picks its tolerance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unit {
+    Seconds,
+    Metres,
+    MetresPerSecond,
+    Radians,
+    Count,
+}
+
+impl Unit {
+    /// The absolute floor of the tolerance.
+    pub fn floor(self) -> f64 {
+        match self {
+            Unit::Seconds => 10.0,
+            Unit::Metres => 2.0,
+            Unit::MetresPerSecond => 0.1,
+            Unit::Radians => 0.05,
+            Unit::Count => 0.0,
+        }
+    }
+
+    /// The tolerance relative to the reported number.
+    pub fn relative(self) -> f64 {
+        if self == Unit::Count { 0.0 } else { 0.1 }
+    }
+
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::Seconds => "s",
+            Unit::Metres => "m",
+            Unit::MetresPerSecond => "m/s",
+            Unit::Radians => "rad",
+            Unit::Count => "",
+        }
+    }
+}
+
+/// The unit of `e`'s statistic: seconds for the time statistics, a count for `changes`,
+/// else the quantity's own.
+pub fn unit(e: &ExpectConfig) -> Unit {
+    use Quantity as Q;
+    match e.stat {
+        Stat::FirstTimeBelow | Stat::FirstTimeAbove | Stat::LastTimeAbove | Stat::LastTimeBelow | Stat::FirstChange => return Unit::Seconds,
+        Stat::Changes => return Unit::Count,
+        _ => {}
+    }
+    match e.quantity {
+        Q::MaxSpeed | Q::RobotSpeed | Q::TargetRelativeSpeed => Unit::MetresPerSecond,
+        Q::HeadingError | Q::LineAngle => Unit::Radians,
+        Q::Leader
+        | Q::GroupSize
+        | Q::Groups
+        | Q::FreeRobots
+        | Q::Member
+        | Q::RotationDirection
+        | Q::Collisions
+        | Q::Penetrations
+        | Q::NodeAssignment
+        | Q::LinkComponents => Unit::Count,
+        _ => Unit::Metres,
+    }
+}
+
+/// The tolerance of a reported number `x` in `unit`: `max(floor, 10 % |x|)` (0 for counts).
+pub fn tolerance(x: f64, unit: Unit) -> f64 {
+    unit.floor().max(unit.relative() * x.abs())
+}
+
+/// The bounds `e` sets on its statistic: from `reported` by the tolerance rule, else its
+/// explicit `min` / `max`.
+pub fn bounds(e: &ExpectConfig) -> (Option<f64>, Option<f64>) {
+    match e.reported {
+        Some(x) => {
+            let t = tolerance(x, unit(e));
+            match e.compare {
+                Compare::About => (Some(x - t), Some(x + t)),
+                Compare::AtMost => (None, Some(x + t)),
+                Compare::AtLeast => (Some(x - t), None),
+            }
+        }
+        None => (e.min, e.max),
+    }
+}
 
 /// The result of one expectation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -21,8 +112,17 @@ pub struct Outcome {
     pub measure: String,
     /// None when the statistic is undefined (e.g. the level was never crossed).
     pub measured: Option<f64>,
+    /// The source's number, how it is compared, and its tolerance (None for a claim
+    /// bounded by explicit `min` / `max`).
+    pub reported: Option<f64>,
+    pub compare: Compare,
+    pub tolerance: Option<f64>,
+    pub unit: Unit,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// The tolerance the claim would need to hold on this run (None: it holds, or the
+    /// statistic is undefined, or there is no reported number).
+    pub needed: Option<f64>,
     pub pass: bool,
 }
 
@@ -119,8 +219,32 @@ fn outcome(e: &ExpectConfig, a: &Acc) -> Outcome {
         Stat::Changes => has.then_some(a.changes as f64),
         Stat::FirstChange => a.first_change,
     };
-    let pass = measured.is_some_and(|m| e.min.is_none_or(|lo| m >= lo) && e.max.is_none_or(|hi| m <= hi));
-    Outcome { claim: e.claim.clone(), source: e.source.clone(), note: e.note.clone(), measure: describe(e), measured, min: e.min, max: e.max, pass }
+    let (min, max) = bounds(e);
+    let pass = measured.is_some_and(|m| min.is_none_or(|lo| m >= lo) && max.is_none_or(|hi| m <= hi));
+    let u = unit(e);
+    let needed = match (e.reported, measured) {
+        (Some(x), Some(m)) if !pass => Some(match e.compare {
+            Compare::About => (m - x).abs(),
+            Compare::AtMost => m - x,
+            Compare::AtLeast => x - m,
+        }),
+        _ => None,
+    };
+    Outcome {
+        claim: e.claim.clone(),
+        source: e.source.clone(),
+        note: e.note.clone(),
+        measure: describe(e),
+        measured,
+        reported: e.reported,
+        compare: e.compare,
+        tolerance: e.reported.map(|x| tolerance(x, u)),
+        unit: u,
+        min,
+        max,
+        needed,
+        pass,
+    }
 }
 
 fn describe(e: &ExpectConfig) -> String {
@@ -178,26 +302,9 @@ fn quantity(e: &ExpectConfig, w: &World, d: &Diagnostics, m: &Metrics) -> f64 {
                 f64::NAN
             }
         }
-        Quantity::MinRobotDistance => {
-            let n = w.n_robots();
-            let mut best = f64::NAN;
-            for i in 0..n {
-                for j in i + 1..n {
-                    if alive(i) && alive(j) {
-                        best = best.min((w.pos[i] - w.pos[j]).norm());
-                    }
-                }
-            }
-            best
-        }
-        Quantity::MaxRobotDistance => {
-            let n = w.n_robots();
-            (0..n)
-                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-                .filter(|&(i, j)| alive(i) && alive(j))
-                .map(|(i, j)| (w.pos[i] - w.pos[j]).norm())
-                .fold(f64::NAN, f64::max)
-        }
+        Quantity::MinRobotDistance => pair_distances(e, w).fold(f64::NAN, f64::min),
+        Quantity::MaxRobotDistance => pair_distances(e, w).fold(f64::NAN, f64::max),
+        Quantity::LinkComponents => link_components(w, d),
         Quantity::MinObstacleClearance => (0..w.n_robots())
             .filter(|&i| alive(i))
             .flat_map(|i| w.spec.obstacles.iter().map(move |o| (i, o)))
@@ -287,6 +394,37 @@ fn subset<'a>(e: &'a ExpectConfig, w: &'a World) -> impl Iterator<Item = usize> 
         None => (&[][..], w.n_robots()),
     };
     list.iter().copied().chain(0..all).filter(move |&i| w.alive[i])
+}
+
+/// The distances between every two alive robots of the subset.
+fn pair_distances<'a>(e: &'a ExpectConfig, w: &'a World) -> impl Iterator<Item = f64> + 'a {
+    subset(e, w).enumerate().flat_map(move |(k, i)| subset(e, w).skip(k + 1).map(move |j| (w.pos[i] - w.pos[j]).norm()))
+}
+
+/// Connected parts of the link graph over the alive robots (NaN without link sets).
+fn link_components(w: &World, d: &Diagnostics) -> f64 {
+    let n = w.n_robots();
+    if d.neighbour_start.len() != n + 1 {
+        return f64::NAN;
+    }
+    // Union-find over the robots (the checker runs beside the step, not in it).
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for i in (0..n).filter(|&i| w.alive[i]) {
+        for &j in &d.neighbours[d.neighbour_start[i] as usize..d.neighbour_start[i + 1] as usize] {
+            let (a, b) = (root(&mut parent, i), root(&mut parent, j as usize));
+            if a != b && w.alive[j as usize] {
+                parent[a] = b;
+            }
+        }
+    }
+    (0..n).filter(|&i| w.alive[i] && root(&mut parent, i) == i).count() as f64
 }
 
 fn centroid(e: &ExpectConfig, w: &World) -> Option<Vec2> {

@@ -1,10 +1,10 @@
 //! The collinear formation (§3.5) must form behind a moving target with nothing in the
 //! way, at swarm sizes and starts none of the presets has (drawn from
 //! `examples/obstacle_sweep.rs --controller collinear --kind none`; each case ended the
-//! run unformed with Algorithm 3.1 as printed, `options.literal_at_target = true`).
+//! run unformed with Algorithm 3.1 as printed, `rules.crowd_at_target = false`).
 
 mod common;
-use common::{run, sweep_case};
+use common::{run, sweep_case, sweep_case_with};
 use formation_core::Sim;
 
 /// The sweep's scenario for the collinear law (80 m spawn box), nothing in the way,
@@ -27,7 +27,8 @@ fn forms_only_with_the_rules(cases: &[(u64, usize, [f64; 2], [f64; 2])], formati
             m.final_formation_error
         );
         assert_eq!((m.robot_collisions, m.obstacle_penetrations), (0, 0), "case {seed}");
-        let literal = run_case(count, seed, target, velocity, &format!("[options]\nliteral_at_target = true\n{formation}"));
+        let mut literal = sweep_case_with("collinear", count, seed, target, velocity, formation, "robust", &["crowd_at_target"]);
+        run(&mut literal);
         assert!(literal.metrics.final_formation_error > 5.0, "case {seed}: as printed the run ends unformed ({:.1} m)", literal.metrics.final_formation_error);
     }
 }

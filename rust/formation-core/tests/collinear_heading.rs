@@ -1,5 +1,5 @@
 //! The collinear leader's orientation term after a hand-over for hindrance (README
-//! "Leader hindrance", `options.literal_heading`), on runs of the sweep
+//! "Leader hindrance", `rules.release_heading`), on runs of the sweep
 //! (`examples/obstacle_sweep.rs --controller collinear --kind wall`) where a wall lies
 //! across the line through the target at β_d = 0. With the term as printed, every leader
 //! in turn is pulled onto that line behind the wall (case 7: 14 hand-overs) or round the
@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{run, sweep_case};
+use common::{run, sweep_case, sweep_case_with};
 
 #[test]
 fn successors_of_a_hindered_leader_get_round_a_wall_across_the_heading() {
@@ -23,7 +23,7 @@ fn successors_of_a_hindered_leader_get_round_a_wall_across_the_heading() {
         assert!(m.reached, "wall case {seed}: reaches (final error {:.0} m, {changes} leader changes)", m.final_tracking_error);
         assert_eq!(m.robot_collisions, 0, "wall case {seed}: no collision");
         assert_eq!(m.obstacle_penetrations, 0, "wall case {seed}: no contact");
-        let mut literal = sweep_case("collinear", count, seed, target, velocity, &format!("[options]\nliteral_heading = true\n{wall}"));
+        let mut literal = sweep_case_with("collinear", count, seed, target, velocity, &wall, "robust", &["release_heading"]);
         run(&mut literal);
         assert!(!literal.metrics.reached, "wall case {seed}: with the term as printed the target is not reached");
     }

@@ -1,9 +1,10 @@
 //! V formations that reach a moving target with nothing in the way must end on the
-//! circle round it (drawn from `examples/obstacle_sweep.rs --kind none`; each case ended
-//! the run unformed before the circle's contention rules of `formation/assign.rs`).
+//! circle round it under the robust profile (drawn from `examples/obstacle_sweep.rs
+//! --kind none`; each case ended the run unformed before the circle's contention rules
+//! of `formation/assign.rs`, `rules.ring_contention`).
 
 mod common;
-use common::{run, sweep_case};
+use common::{run, sweep_case, with_profile};
 use formation_core::Sim;
 
 /// The sweep's scenario for a V (the `shape` law), nothing in the way.
@@ -69,7 +70,7 @@ fn circles_wider_than_r_tau_close_round_the_leader() {
 #[test]
 fn sensing_noise_does_not_keep_a_walled_off_robot_from_its_circle_node() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../formation_env/scenarios/ch3_noise_angle.toml");
-    let text = std::fs::read_to_string(path).expect("preset").replace("count = 9", "count = 5");
+    let text = with_profile(&std::fs::read_to_string(path).expect("preset").replace("count = 9", "count = 5"), "robust", &[]);
     for seed in [0, 1, 2] {
         let mut s = Sim::from_toml(&text, Some(seed)).expect("scenario");
         run(&mut s);

@@ -1,5 +1,6 @@
 //! The U-trap ablation on geometries other than the presets': plain potential fields
-//! stall short of the target (speed → 0), the hybrid field escapes and arrives.
+//! stall short of the target (speed → 0), the hybrid field with the robust profile's
+//! trap escape (`rules.escape_traps`) escapes and arrives.
 
 use formation_core::math::vec2;
 use formation_core::{Action, Sim};
@@ -40,7 +41,7 @@ const TRAPS: &[Trap] = &[
 
 fn sim(t: &Trap, rotational: bool) -> Sim {
     let text = format!(
-        "name = \"trap\"\nduration = 2500.0\ncontroller = \"single\"\n[robots]\npositions = [[{}, {}]]\n[[targets]]\nstart = [{}, {}]\n{}\n[options]\nrotational_field = {rotational}\n",
+        "name = \"trap\"\nduration = 2500.0\ncontroller = \"single\"\n[robots]\npositions = [[{}, {}]]\n[[targets]]\nstart = [{}, {}]\n{}\n[options]\nprofile = \"robust\"\nrotational_field = {rotational}\n",
         t.robot[0], t.robot[1], t.target[0], t.target[1], t.obstacles
     );
     Sim::from_toml(&text, None).expect("scenario")
@@ -94,7 +95,7 @@ fn an_opening_of_two_detection_ranges_is_no_hiding_place() {
         let text = format!(
             "name = \"mouth\"\nduration = 1500.0\ncontroller = \"single\"\n[robots]\npositions = [[-400.0, {offset}]]\n[[targets]]\nstart = [400.0, 0.0]\n\
              [[obstacles]]\nu_shape = {{ center = [0.0, 0.0], width = {width}, depth = {depth}, thickness = {thickness}, opening = \"west\" }}\n\
-             [gains]\nobstacle_range = 30.0\ntarget_attraction = 9.0\nobstacle_repulsion_inverse = 90.0\nobstacle_repulsion_linear = 15.0\n"
+             [options]\nprofile = \"robust\"\n[gains]\nobstacle_range = 30.0\ntarget_attraction = 9.0\nobstacle_repulsion_inverse = 90.0\nobstacle_repulsion_linear = 15.0\n"
         );
         let mut s = Sim::from_toml(&text, None).expect("scenario");
         while !s.finished() {

@@ -93,7 +93,7 @@ fn circle_radius_equal_arcs_and_leader_first() {
     for d_lt in [60.0, 80.0] {
         let p_l = p_t + vec2(-d_lt, 0.0);
         let radius = d_lt.max(floor);
-        let q = nodes(NodeShape::Circle { radius }, n, p_l, p_t);
+        let q = nodes(NodeShape::Circle { radius, through_leader: false }, n, p_l, p_t);
         assert!((q[0] - p_l).norm() < 1e-9, "node 1 is the leader");
         // Round the target; at the floor (d_lt = 60 < 65.8) the ring through the leader
         // is centred beyond the target on the leader's bearing, the target inside it.
@@ -105,7 +105,7 @@ fn circle_radius_equal_arcs_and_leader_first() {
             assert!((arc - TAU / n as f64).abs() < 1e-9, "equal arcs");
             assert!((q[k] - q[j]).norm() >= 45.0 - 1e-9, "neighbours at least r_r apart");
         }
-        assert_eq!(chain(NodeShape::Circle { radius }, n, n - 1), n - 1);
+        assert_eq!(chain(NodeShape::Circle { radius, through_leader: false }, n, n - 1), n - 1);
     }
     // r_τ^min = r_r / (2 sin(π/N)): neighbouring nodes exactly r_r apart.
     let r = circle_min_radius(45.0, 9);
@@ -154,32 +154,40 @@ fn node_velocities_match_finite_differences() {
     let p_l = |t: f64| p_t(t) + vec2((0.05 * t).cos(), (0.05 * t).sin()) * (70.0 + t);
     let at = |t: f64| {
         let mut q = vec![Vec2::zeros(); 9];
-        place(NodeShape::Circle { radius: 70.0 + t }, p_l(t), p_t(t), vec2(1.0, 0.0), D, &mut q);
+        place(NodeShape::Circle { radius: 70.0 + t, through_leader: true }, p_l(t), p_t(t), vec2(1.0, 0.0), D, &mut q);
         q
     };
     let t = 3.0;
     let vl = (p_l(t + h) - p_l(t - h)) / (2.0 * h);
     let mut v = vec![Vec2::zeros(); 9];
-    velocities(NodeShape::Circle { radius: 70.0 + t }, p_l(t), vl, p_t(t), v_t, vec2(1.0, 0.0), D, 0.0, true, &mut v);
+    velocities(NodeShape::Circle { radius: 70.0 + t, through_leader: true }, p_l(t), vl, p_t(t), v_t, vec2(1.0, 0.0), D, 0.0, true, &mut v);
     let (a, b) = (at(t + h), at(t - h));
     for j in 0..9 {
         let fd = (a[j] - b[j]) / (2.0 * h);
         assert!((fd - v[j]).norm() < 1e-4, "circle j={j}: {fd:?} vs {:?}", v[j]);
     }
-    // Circle at its floor: the leader at 55–58 m turning round the target, the ring of
-    // 90 m through it (centred beyond the target) carried and turned with it.
+    // Circle at its floor: the leader at 55–58 m turning round the target. Round the
+    // target (as printed) the ring of 90 m turns with the leader's bearing; through the
+    // leader (`rules.ring_through_leader`) it is centred beyond the target and carried.
     let p_l = |t: f64| p_t(t) + vec2((0.05 * t).cos(), (0.05 * t).sin()) * (55.0 + t);
-    let at = |t: f64| {
-        let mut q = vec![Vec2::zeros(); 9];
-        place(NodeShape::Circle { radius: 90.0 }, p_l(t), p_t(t), vec2(1.0, 0.0), D, &mut q);
-        q
-    };
-    let vl = (p_l(t + h) - p_l(t - h)) / (2.0 * h);
-    velocities(NodeShape::Circle { radius: 90.0 }, p_l(t), vl, p_t(t), v_t, vec2(1.0, 0.0), D, 0.0, true, &mut v);
-    let (a, b) = (at(t + h), at(t - h));
-    assert!((a[0] - p_l(t + h)).norm() < 1e-9, "node 1 is the leader");
-    for j in 0..9 {
-        let fd = (a[j] - b[j]) / (2.0 * h);
-        assert!((fd - v[j]).norm() < 1e-4, "circle at its floor j={j}: {fd:?} vs {:?}", v[j]);
+    for through_leader in [false, true] {
+        let shape = NodeShape::Circle { radius: 90.0, through_leader };
+        let at = |t: f64| {
+            let mut q = vec![Vec2::zeros(); 9];
+            place(shape, p_l(t), p_t(t), vec2(1.0, 0.0), D, &mut q);
+            q
+        };
+        let vl = (p_l(t + h) - p_l(t - h)) / (2.0 * h);
+        velocities(shape, p_l(t), vl, p_t(t), v_t, vec2(1.0, 0.0), D, 0.0, true, &mut v);
+        let (a, b) = (at(t + h), at(t - h));
+        if through_leader {
+            assert!((a[0] - p_l(t + h)).norm() < 1e-9, "node 1 is the leader");
+        } else {
+            assert!(((a[0] - p_t(t + h)).norm() - 90.0).abs() < 1e-9, "node 1 is 90 m from the target");
+        }
+        for j in 0..9 {
+            let fd = (a[j] - b[j]) / (2.0 * h);
+            assert!((fd - v[j]).norm() < 1e-4, "circle at its floor ({through_leader}) j={j}: {fd:?} vs {:?}", v[j]);
+        }
     }
 }

@@ -6,14 +6,14 @@
 //! robot walling it off, with the Algorithm 2.1 fallback magnitude (several times the
 //! (3.37) repulsion at any distance), and the two drove into each other (before the
 //! push gave way, `node_formation::YIELD_FRACTION`, each of these runs had a collision:
-//! head on at 4 m/s, down to 1.25 m; `options.literal_push = true` still does, with the
+//! head on at 4 m/s, down to 1.25 m; `rules.give_way = false` still does, with the
 //! escapes of that release, `trap_stall = false`, and its collinear leader,
-//! `literal_heading = true`). Now each reaches, with no collision
+//! `release_heading = false`). Now each reaches, with no collision
 //! and no contact.
 
 mod common;
 
-use common::{run, sweep_case};
+use common::{run, sweep_case, sweep_case_with};
 
 fn wall(a: [f64; 2], b: [f64; 2]) -> String {
     format!("[[obstacles]]\nwall = {{ a = [{}, {}], b = [{}, {}], thickness = 10.0 }}\n", a[0], a[1], b[0], b[1])
@@ -35,8 +35,7 @@ fn robots_meeting_head_on_round_an_obstacle_give_way() {
         assert!(m.reached, "{law} case {seed}: reaches (final error {:.0} m)", m.final_tracking_error);
         assert_eq!(m.robot_collisions, 0, "{law} case {seed}: no collision (closest pair {:.2} m)", m.min_robot_distance);
         assert_eq!(m.obstacle_penetrations, 0, "{law} case {seed}: no contact");
-        let mut literal =
-            sweep_case(law, 20, seed, target, velocity, &format!("[options]\nliteral_push = true\ntrap_stall = false\nliteral_heading = true\n{tables}"));
+        let mut literal = sweep_case_with(law, 20, seed, target, velocity, &tables, "robust", &["give_way", "end_stalled_escapes", "release_heading"]);
         run(&mut literal);
         assert!(literal.metrics.robot_collisions > 0, "{law} case {seed}: the push as printed collides");
     }
@@ -53,7 +52,7 @@ fn a_robot_at_the_corner_of_a_u_turns_out_of_it() {
     run(&mut s);
     assert!(s.metrics.reached);
     assert_eq!((s.metrics.robot_collisions, s.metrics.obstacle_penetrations), (0, 0), "no collision, no contact");
-    let mut literal = sweep_case("shape", 5, 1, [286.0, 188.0], [0.126, -0.221], &format!("[options]\nliteral_push = true\ntrap_stall = false\n{u}"));
+    let mut literal = sweep_case_with("shape", 5, 1, [286.0, 188.0], [0.126, -0.221], u, "robust", &["give_way", "end_stalled_escapes"]);
     run(&mut literal);
     assert!(literal.metrics.obstacle_penetrations > 0, "the turns summed as printed touch the wall");
 }
@@ -70,8 +69,7 @@ fn a_cooperative_swarm_does_not_push_its_robots_into_each_other() {
     assert!(s.metrics.reached, "reaches (final error {:.0} m)", s.metrics.final_tracking_error);
     assert_eq!(s.metrics.robot_collisions, 0, "no collision (closest pair {:.2} m)", s.metrics.min_robot_distance);
     assert_eq!(s.metrics.obstacle_penetrations, 0, "no contact");
-    let mut literal =
-        sweep_case("cooperative", 25, 70, [434.6, 246.8], [-0.221, -0.081], &format!("[options]\nliteral_push = true\ntrap_stall = false\n{gap}"));
+    let mut literal = sweep_case_with("cooperative", 25, 70, [434.6, 246.8], [-0.221, -0.081], &gap, "robust", &["give_way", "end_stalled_escapes"]);
     run(&mut literal);
     assert!(literal.metrics.robot_collisions > 0, "the terms summed as printed collide");
 }

@@ -1,5 +1,7 @@
 //! Algorithm 3.2: the leadership passes to the nearest-to-target robot that is neither
-//! broken nor hindered, for a broken leader (robots.breaks) and a hindered one.
+//! broken nor hindered, for a broken leader (robots.breaks) and a hindered one. The
+//! swarm runs under the robust profile: with the leader uncapped (the dissertation
+//! profile) the followers, as fast as it, never catch up with their nodes.
 
 use formation_core::controller::Role;
 use formation_core::{Action, Sim};
@@ -18,6 +20,8 @@ max_speed = 5.0
 start = [900.0, 0.0]
 [formation]
 shape = "v"
+[options]
+profile = "robust"
 "#
     );
     Sim::from_toml(&text, None).expect("scenario")

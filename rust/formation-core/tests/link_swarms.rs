@@ -1,6 +1,6 @@
 //! Chapter-4 swarms larger than any preset. With every robot within r_α linked, as (4.2)
 //! prints, a crowded swarm gains attracting second neighbours and contracts; the
-//! default links attract only Gabriel-graph neighbours (`options.literal_links`). The
+//! robust profile's links attract only Gabriel-graph neighbours (`rules.gabriel_links`). The
 //! obstacle cases are from `examples/obstacle_sweep.rs --robots 25`, each one that the
 //! literal links failed (short of the target).
 
@@ -68,7 +68,7 @@ fn swarms_of_25_get_past_walls_u_traps_gaps_and_fields() {
     }
 }
 
-/// 64 robots, nothing in the way: the default links keep the spacing near r_α0 = 20 m
+/// 64 robots, nothing in the way: the Gabriel links keep the spacing near r_α0 = 20 m
 /// all the way to the target; with the literal links the same swarm contracts until
 /// robots touch (the reason for the choice).
 #[test]
@@ -83,6 +83,6 @@ fn a_swarm_of_64_keeps_its_spacing_where_the_literal_links_contract_it() {
     assert_eq!(collisions, 0);
     assert!(closest > 10.0, "closest pair {closest:.1} m");
     assert!(error < 3.0, "final spacing error {error:.2} m");
-    let (_, collisions, closest, error) = run_with("[options]\nliteral_links = true");
+    let (_, collisions, closest, error) = run_with("[options.rules]\ngabriel_links = false");
     assert!(collisions > 0 || error > 10.0, "literal links: {collisions} collisions, closest {closest:.1} m, spacing error {error:.2} m");
 }

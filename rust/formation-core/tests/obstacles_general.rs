@@ -36,8 +36,8 @@ fn a_receding_target_does_not_keep_a_robot_circling_the_obstacle() {
 /// (4.30) shares every robot's obstacle terms with all: in a concave corner one robot's
 /// turn along one wall pointed into the other wall for its neighbour, at least as strong
 /// as that neighbour's own repulsion, and the swarm was driven into and through the U.
-/// The cases were drawn with every robot in r_α linked (`literal_links`), and reach the
-/// target so; with the default Gabriel links two of them (88, 195: the target crosses
+/// The cases were drawn with every robot in r_α linked (`gabriel_links = false`), and
+/// reach the target so; with the Gabriel links two of them (88, 195: the target crosses
 /// the U and the swarm waits for it by or in the U) end short of it (README "Cooperative
 /// control"), but no robot enters a wall or touches another with either.
 #[test]
@@ -50,7 +50,7 @@ fn shared_obstacle_terms_never_push_a_robot_through_a_wall() {
     ];
     for (seed, count, target, velocity, obstacle) in cases {
         for literal in [true, false] {
-            let obstacle = format!("{obstacle}\n[options]\nliteral_links = {literal}");
+            let obstacle = format!("{obstacle}\n[options.rules]\ngabriel_links = {}", !literal);
             let mut s = scenario("cooperative", count, seed, target, velocity, &obstacle);
             run(&mut s);
             let m = &s.metrics;

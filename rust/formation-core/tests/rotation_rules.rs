@@ -65,7 +65,7 @@ fn balance_distance() -> f64 {
     0.5 * (lo + hi)
 }
 
-fn fig_2_3(literal: bool, rotational: bool) -> Sim {
+fn fig_2_3(rotational: bool) -> Sim {
     let x = 200.0 - balance_distance();
     let text = format!(
         r#"
@@ -81,7 +81,6 @@ start = [500.0, 0.0]
 circle = {{ center = [220.0, 0.0], radius = 20.0 }}
 [options]
 rotational_field = {rotational}
-literal_algorithm = {literal}
 "#
     );
     Sim::from_toml(&text, None).expect("scenario")
@@ -90,7 +89,7 @@ literal_algorithm = {literal}
 #[test]
 fn fallback_frees_a_robot_at_the_balance_point() {
     // At rest exactly where attraction and repulsion cancel: f^top = 0.
-    let mut sim = fig_2_3(false, true);
+    let mut sim = fig_2_3(true);
     let u0 = sim.avf()[0];
     assert!(u0.x.abs() < 1e-6, "attraction and repulsion cancel along the line: {u0:?}");
     assert!((sim.diag.rot_mag[0] - 2.0).abs() < 1e-6, "the fallback gives w = λ_o: {}", sim.diag.rot_mag[0]);
@@ -101,15 +100,14 @@ fn fallback_frees_a_robot_at_the_balance_point() {
     assert!(sim.metrics.reached, "the hybrid field reaches the target behind the obstacle");
     assert_eq!(sim.metrics.obstacle_penetrations, 0);
 
-    // Algorithm 2.1 as printed and plain potential fields both stay at the balance point.
-    for (literal, rotational) in [(true, true), (false, false)] {
-        let mut sim = fig_2_3(literal, rotational);
-        let start = sim.world.pos[0];
-        while !sim.finished() {
-            sim.step(Action::Avf).unwrap();
-        }
-        let moved = (sim.world.pos[0] - start).norm();
-        assert!(moved < 1.0, "literal={literal} rotational={rotational}: moved {moved} m");
-        assert!(!sim.metrics.reached);
+    // Plain potential fields stay at the balance point (Algorithm 2.1 as printed, whose
+    // fallback is never reached there, is checked in `field::rotate_around_obstacle`).
+    let mut sim = fig_2_3(false);
+    let start = sim.world.pos[0];
+    while !sim.finished() {
+        sim.step(Action::Avf).unwrap();
     }
+    let moved = (sim.world.pos[0] - start).norm();
+    assert!(moved < 1.0, "plain potential fields: moved {moved} m");
+    assert!(!sim.metrics.reached);
 }

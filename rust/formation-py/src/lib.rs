@@ -35,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("StateError", py.get_type::<error::StateError>())?;
     m.add("InternalError", py.get_type::<error::InternalError>())?;
     m.add_function(wrap_pyfunction!(default_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(rule_table, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("OBS_LIMIT", formation_core::observe::OBS_LIMIT)?;
@@ -50,6 +51,13 @@ fn default_gains<'py>(py: Python<'py>, controller: &str) -> PyResult<Bound<'py, 
         pyo3::exceptions::PyValueError::new_err(format!("controller = {controller:?}: must be one of {}", names.join(", ")))
     })?;
     simulator::gain_list(py, &formation_core::controller::default_gains(kind))
+}
+
+/// The engineered rules of the robust profile: `(name, description)` pairs, in order.
+#[pyfunction]
+fn rule_table() -> Vec<(&'static str, String)> {
+    use formation_core::scenario::Rules;
+    Rules::NAMES.iter().zip(Rules::DOCS).map(|(n, d)| (*n, d.trim().to_string())).collect()
 }
 
 /// Panics inside the binding guard, so a test can check that a Rust panic reaches Python

@@ -57,6 +57,23 @@ impl PyScenario {
     fn controller(&self) -> &'static str {
         self.cfg.controller.name()
     }
+    /// The controller profile, `"dissertation"` or `"robust"` (`options.profile`).
+    #[getter]
+    fn profile(&self) -> &'static str {
+        self.cfg.options.profile.name()
+    }
+    /// Every engineered rule with whether it is on, after `[options.rules]`.
+    #[getter]
+    fn rules(&self) -> Vec<(&'static str, bool)> {
+        let r = self.cfg.options.rules();
+        scenario::Rules::NAMES.iter().map(|n| (*n, r.get(n).expect("a rule's own name"))).collect()
+    }
+    /// The run depends on the seed: random starts (`robots.spawn`) or sensing noise.
+    #[getter]
+    fn seed_dependent(&self) -> bool {
+        let n = &self.cfg.noise;
+        self.cfg.robots.spawn.is_some() || n.position_std > 0.0 || n.velocity_std > 0.0
+    }
     #[getter]
     fn source(&self) -> &str {
         &self.source

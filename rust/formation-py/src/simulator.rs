@@ -91,8 +91,13 @@ impl PySimulator {
                     e.set_item("note", o.note)?;
                     e.set_item("measure", o.measure)?;
                     e.set_item("measured", o.measured)?;
+                    e.set_item("reported", o.reported)?;
+                    e.set_item("compare", o.compare.name())?;
+                    e.set_item("tolerance", o.tolerance)?;
+                    e.set_item("unit", o.unit.symbol())?;
                     e.set_item("min", o.min)?;
                     e.set_item("max", o.max)?;
+                    e.set_item("needed", o.needed)?;
                     e.set_item("pass", o.pass)?;
                     out.append(e)?;
                 }
@@ -362,3 +367,4 @@ fn trajectory_dict<'py>(py: Python<'py>, tr: &Trajectory) -> PyResult<Bound<'py,
     d.set_item("r_alpha", arr1(py, &tr.r_alpha))?;
     Ok(d)
 }
+

@@ -93,9 +93,8 @@ pub fn swarm_adaptation(world: &World, gains: RobotGains<'_, AdaptiveGains>, g: 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct AdaptiveLaw {
     reach_tolerance: f64,
-    /// `options.literal_links`: every robot within r_α linked, as (4.2) prints.
-    #[serde(default)]
-    literal_links: bool,
+    /// `rules.gabriel_links`: link attraction only between Gabriel-graph neighbours.
+    gabriel_links: bool,
     hood: Neighbourhood,
 }
 
@@ -104,10 +103,10 @@ impl AdaptiveLaw {
     fn sense(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) -> Adaptation {
         let g = first_alive(&world.alive, gains);
         let a = swarm_adaptation(world, gains, &g);
-        // [choice] as the cooperative law's links: attraction (beyond the link's zero,
-        // r_αk, or r_α1 once split) only between Gabriel-graph neighbours unless
-        // `literal_links`; repulsion from every robot within r_α.
-        let thin = (!self.literal_links).then_some(a.r_alpha_k.max(g.r_alpha1));
+        // `rules.gabriel_links`, as the cooperative law's links: attraction (beyond the
+        // link's zero, r_αk, or r_α1 once split) only between Gabriel-graph neighbours;
+        // repulsion from every robot within r_α.
+        let thin = self.gabriel_links.then_some(a.r_alpha_k.max(g.r_alpha1));
         self.hood.build_links(&world.est_pos, &world.alive, a.r_alpha, thin);
         self.hood.write(diag, |_, _| true);
         diag.r_alpha_k = a.r_alpha_k;
@@ -127,7 +126,7 @@ impl Law for AdaptiveLaw {
         AdaptiveGains::from_table(&cfg.gains, cfg.controller.name())?.check()?;
         Ok(Self {
             reach_tolerance: cfg.options.reach_tolerance,
-            literal_links: cfg.options.literal_links,
+            gabriel_links: cfg.options.rules().gabriel_links,
             hood: Neighbourhood::with_capacity(world.n_robots()),
         })
     }

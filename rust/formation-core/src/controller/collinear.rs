@@ -67,9 +67,9 @@ pub struct CollinearLaw {
     nodes: NodeFormation,
     /// β_d, `formation.heading` (default 0).
     heading: f64,
-    /// `options.literal_heading`: the orientation term of (3.58) everywhere, as printed.
-    #[serde(default)]
-    literal_heading: bool,
+    /// `rules.release_heading`: the orientation term of (3.58) dropped near an obstacle
+    /// after a hand-over there.
+    release_heading: bool,
 }
 
 impl CollinearLaw {
@@ -92,7 +92,7 @@ impl Law for CollinearLaw {
     fn new(cfg: &ScenarioConfig, world: &World) -> Result<Self> {
         let g = CollinearGains::from_table(&cfg.gains, cfg.controller.name())?;
         let heading = cfg.formation.as_ref().and_then(|f| f.heading).unwrap_or(0.0);
-        Ok(Self { nodes: NodeFormation::new(cfg, world, 1.0, g.collision_radius), heading, literal_heading: cfg.options.literal_heading })
+        Ok(Self { nodes: NodeFormation::new(cfg, world, 1.0, g.collision_radius), heading, release_heading: cfg.options.rules().release_heading })
     }
 
     fn reset(&mut self, world: &World, gains: RobotGains<'_, CollinearGains>, diag: &mut Diagnostics) {
@@ -101,13 +101,13 @@ impl Law for CollinearLaw {
 
     fn control(&mut self, world: &World, gains: RobotGains<'_, CollinearGains>, diag: &mut Diagnostics, u: &mut [Vec2]) {
         let beta = self.heading;
-        // [choice] The orientation term, unbounded, outweighs F_l 15 m off the line through
+        // `rules.release_heading`: the orientation term, unbounded, outweighs F_l 15 m off the line through
         // the target, so an obstacle across that line holds each leader in turn behind it
         // (sweep wall case 7: 14 hand-overs). After a hand-over for hindrance, until a
         // leader is past where it was handed on (`held_target`), the leader drops the term
         // within `TRAP_RANGE` r_β of an obstacle (at r_β itself it chattered); the first
         // leader, and one passing beside the line (Fig. 3.25), keep it (README).
-        let drop_heading = !self.literal_heading && self.nodes.hindrance_pending();
+        let drop_heading = self.release_heading && self.nodes.hindrance_pending();
         self.nodes.control(world, gains, diag, u, |g, p, tv| {
             let k_l2 = if drop_heading && obstacle_within(world, p, TRAP_RANGE * g.obstacle_range) { 0.0 } else { g.heading_gain };
             collinear_leader_force(p, tv.pos, g.leader_attraction, k_l2, g.approach_radius, beta)

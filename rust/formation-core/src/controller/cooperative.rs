@@ -71,13 +71,12 @@ impl CooperativeGains {
                 c1: self.rotation_c1,
                 c2: self.rotation_c2,
                 lambda_o: self.rotation_lambda,
-                literal: o.literal,
                 ..RotationParams::CHAPTER_2
             }),
             rule: o.rule,
             trap_speed: o.trap.speed,
             escape_reach: o.escape_reach,
-            give_way: !o.literal_push,
+            give_way: o.rules.give_way,
         }
     }
 }
@@ -87,11 +86,8 @@ pub struct CooperativeLaw {
     options: RotationOptions,
     sharing: ObstacleSharing,
     reach_tolerance: f64,
-    /// `options.literal_links`: every robot within r_α linked, as (4.2) prints.
-    #[serde(default)]
-    literal_links: bool,
     hood: Neighbourhood,
-    /// Trap detection per robot for the Algorithm 2.1 fallback (chapter 2 [choice]).
+    /// Trap detection per robot (`rules.escape_traps`, chapter 2).
     escape: EscapeTracker,
     /// Each robot's target attraction after its obstacle terms (reused buffer).
     goal: Vec<Vec2>,
@@ -100,7 +96,7 @@ pub struct CooperativeLaw {
     own: Vec<Vec2>,
 }
 
-/// [choice] The other robots' terms never drive a robot towards a robot closing in
+/// `rules.give_way`: the other robots' terms never drive a robot towards a robot closing in
 /// within this fraction of r_α0 (half the lattice spacing: well inside any robot's place).
 pub const CLOSE_FRACTION: f64 = 0.5;
 
@@ -126,13 +122,13 @@ fn give_way_to_robots(others: &mut Vec2, ui: &mut Vec2, i: usize, near: &[u32], 
 }
 
 impl CooperativeLaw {
-    /// The link sets: every robot within r_α as (4.2) prints with `literal_links`;
-    /// otherwise [choice] attraction (d > r_α0) only between Gabriel-graph neighbours.
+    /// The link sets: every robot within r_α as (4.2) prints; with `rules.gabriel_links`
+    /// attraction (d > r_α0) only between Gabriel-graph neighbours.
     /// With every robot in r_α attracting, a swarm squeezed below r_α0 gains neighbours
     /// (second neighbours inside r_α pull with up to k^2j (r_α − r_α0) each), so a dense
     /// swarm is stabler than the lattice and large swarms contract and stall (README).
     fn links(&mut self, world: &World, g: &CooperativeGains) {
-        let thin = (!self.literal_links).then_some(g.r_alpha0);
+        let thin = self.options.rules.gabriel_links.then_some(g.r_alpha0);
         self.hood.build_links(&world.est_pos, &world.alive, g.r_alpha, thin);
     }
 
@@ -209,7 +205,6 @@ impl Law for CooperativeLaw {
             options: RotationOptions::from_config(cfg),
             sharing: cfg.options.share_obstacles,
             reach_tolerance: cfg.options.reach_tolerance,
-            literal_links: cfg.options.literal_links,
             hood: Neighbourhood::with_capacity(n),
             escape: EscapeTracker::new(n),
             goal: vec![Vec2::zeros(); n],
@@ -235,20 +230,22 @@ impl Law for CooperativeLaw {
             }
             let g = &gains[i];
             let mut ui = shared;
-            // [choice] The other robots' obstacle terms never push robot i towards an
-            // obstacle it senses itself: in a concave corner one robot's turn along one
-            // wall points into the other wall, and with the (2.27) fallback a turn is at
-            // least as strong as the repulsion, so the sum drove robots through walls.
+            // `rules.shield_own_obstacle`: the other robots' obstacle terms never push robot i
+            // towards an obstacle it senses itself: in a concave corner one robot's turn
+            // along one wall points into the other wall, and with the (2.27) fallback a turn
+            // is at least as strong as the repulsion, so the sum drove robots through walls.
             let mut others = shared - self.own[i];
-            for o in world.obstacles_near(p[i], g.r_beta) {
-                let c = world.contact(o, p[i]);
-                let into = others.dot(&c.normal);
-                if c.clearance <= g.r_beta && into < 0.0 {
-                    others -= c.normal * into;
-                    ui -= c.normal * into;
+            if self.options.rules.shield_own_obstacle {
+                for o in world.obstacles_near(p[i], g.r_beta) {
+                    let c = world.contact(o, p[i]);
+                    let into = others.dot(&c.normal);
+                    if c.clearance <= g.r_beta && into < 0.0 {
+                        others -= c.normal * into;
+                        ui -= c.normal * into;
+                    }
                 }
             }
-            if !self.options.literal_push {
+            if self.options.rules.give_way {
                 give_way_to_robots(&mut others, &mut ui, i, self.hood.of(i), p, v, g.r_alpha0 * CLOSE_FRACTION);
             }
             for &j in self.hood.of(i) {

@@ -1,8 +1,8 @@
-//! Trap detection for the Algorithm 2.1 fallback ([choice], spec §1): a robot is
-//! trapped when it is inside r_β of an obstacle, away from its goal, and either slow
-//! (`trap_speed`) or has not come `trap_progress` closer to its goal over
-//! `trap_window` seconds (a robot circling in a U at full speed is as stuck as one at
-//! rest). It then escapes (boundary following, see `avoid_obstacles.rs`) until it is
+//! Trap detection and escape, `rules.escape_traps` (engineered: the dissertation has
+//! no escape mode): a robot is trapped when it is inside r_β of an obstacle, away from
+//! its goal, and either slow (`trap_speed`) or has not come `trap_progress` closer to
+//! its goal over `trap_window` seconds (a robot circling in a U at full speed is as
+//! stuck as one at rest). It then escapes (boundary following, see `avoid_obstacles.rs`) until it is
 //! `trap_progress` closer to its goal, or to where its goal was then, than where it was
 //! trapped — the leave rule of the Bug2 family — or has had no obstacle in range for
 //! `trap_window` seconds, or has not moved `trap_progress` in that long. State per
@@ -11,8 +11,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::math::Vec2;
+use crate::scenario::OptionsConfig;
 
-/// [choice] The single-robot law's trap detection counts obstacles out to this multiple
+/// The single-robot law's trap detection counts obstacles out to this multiple
 /// of r_β: the rotational field starts at r_β with a finite magnitude, so a robot pulled
 /// straight at an opening 2 r_β wide (both wall ends at r_β) is turned back out of range
 /// each time it enters and chatters there, never inside r_β for a whole window. (The
@@ -23,14 +24,22 @@ pub const TRAP_RANGE: f64 = 1.1;
 /// The thresholds of trap detection (`[options]`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrapParams {
+    /// `rules.escape_traps`: false never starts an escape.
+    pub escape: bool,
     pub speed: f64,
     pub progress: f64,
     pub window: f64,
     /// A robot within this goal error is at its goal, never trapped, m.
     pub goal_tolerance: f64,
-    /// An escape that goes nowhere for a window ends (`options.trap_stall`).
-    #[serde(default = "crate::yes")]
+    /// An escape that goes nowhere for a window ends (`rules.end_stalled_escapes`).
     pub stall: bool,
+}
+
+impl TrapParams {
+    pub fn from_options(o: &OptionsConfig) -> Self {
+        let r = o.rules();
+        Self { escape: r.escape_traps, speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance, stall: r.end_stalled_escapes }
+    }
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -195,7 +204,7 @@ impl EscapeTracker {
             self.t_near[i] = t;
         }
         if self.escaping[i] {
-            // [choice] An escape that has not taken the robot `trap_progress` from where it
+            // `rules.end_stalled_escapes`: an escape that has not taken the robot `trap_progress` from where it
             // was a window ago ends too (it starts afresh, with the sense Table 2.1 gives
             // then, if the robot is still trapped): held between two obstacles' turns at the
             // edge of r_β, a follower kept its latched sense, and its place, for good.
@@ -208,7 +217,7 @@ impl EscapeTracker {
             }
             return false;
         }
-        if !near || !(e > p.goal_tolerance) {
+        if !p.escape || !near || !(e > p.goal_tolerance) {
             self.e_ref[i] = e;
             self.t_ref[i] = t;
             return false;
@@ -239,7 +248,7 @@ impl EscapeTracker {
 mod tests {
     use super::*;
 
-    const P: TrapParams = TrapParams { speed: 0.05, progress: 5.0, window: 20.0, goal_tolerance: 5.0, stall: true };
+    const P: TrapParams = TrapParams { escape: true, speed: 0.05, progress: 5.0, window: 20.0, goal_tolerance: 5.0, stall: true };
 
     /// Records `t` as the time `e`'s escape (begun at ~20 s in these tests) ended, once.
     fn note_end(e: &EscapeTracker, t: f64, ended: &mut Option<f64>) {

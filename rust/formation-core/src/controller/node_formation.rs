@@ -75,13 +75,8 @@ pub struct NodeFormation {
     options: RotationOptions,
     stall: StallParams,
     reach_tolerance: f64,
-    /// `options.literal_circle`: Algorithm 3.1 on the circle as printed.
-    #[serde(default)]
-    literal_circle: bool,
-    /// `options.literal_at_target`: Algorithm 3.1 as printed for the collinear formation.
-    #[serde(default)]
-    literal_at_target: bool,
-    /// The leader's speed cap, `options.leader_speed_fraction × robots.max_speed`.
+    /// The leader's speed cap (`rules.cap_leader_speed`): `options.leader_speed_fraction
+    /// × robots.max_speed`, else none (∞; the world still saturates at `max_speed`).
     leader_speed: f64,
     leader: LeaderState,
     /// Last well-defined heading n(p_t ← p_l), kept while the leader sits on the target.
@@ -100,7 +95,7 @@ pub struct NodeFormation {
     blocker_seen: Vec<(u32, f64)>,
 }
 
-/// [choice] A robot walled off in case 4 counts as blocked for this long (s) after the
+/// `rules.escape_traps`: a robot walled off in case 4 counts as blocked for this long (s) after the
 /// blocking robot was last within r_r: two robots stand off at about r_r, and sensing
 /// noise moved the blocker in and out of r_r from step to step, restarting the trap
 /// window each time (`ch3_noise_angle` with 5 robots kept one 110 m from its node for
@@ -152,6 +147,7 @@ impl NodeFormation {
         let f = cfg.formation.clone().unwrap_or_else(|| toml::from_str("").expect("formation defaults"));
         let default_angle = if f.shape == FormationShape::V { 2.0 * std::f64::consts::FRAC_PI_3 } else { std::f64::consts::FRAC_PI_2 };
         let n = world.n_robots();
+        let rules = cfg.options.rules();
         Self {
             shape: f.shape,
             angle: f.angle.unwrap_or(default_angle),
@@ -160,11 +156,10 @@ impl NodeFormation {
             encircle: f.encircle,
             angle_scale,
             options: RotationOptions::from_config(cfg),
-            stall: StallParams { progress: cfg.options.stall_progress, window: cfg.options.stall_window },
+            // Algorithm 3.2 as printed: an obstacle in r_β alone hinders (progress 0).
+            stall: StallParams { progress: if rules.hand_over_on_stall { cfg.options.stall_progress } else { 0.0 }, window: cfg.options.stall_window },
             reach_tolerance: cfg.options.reach_tolerance,
-            literal_circle: cfg.options.literal_circle,
-            literal_at_target: cfg.options.literal_at_target,
-            leader_speed: cfg.options.leader_speed_fraction * cfg.robots.max_speed,
+            leader_speed: if rules.cap_leader_speed { cfg.options.leader_speed_fraction * cfg.robots.max_speed } else { f64::INFINITY },
             leader: LeaderState::default(),
             heading: vec2(1.0, 0.0),
             current: None,
@@ -177,10 +172,10 @@ impl NodeFormation {
         }
     }
 
-    /// The rules for the collinear formation apply: a V or line whose leader's goal is the
-    /// target itself (not on the circle, not `literal_at_target`).
+    /// `rules.crowd_at_target` applies: a V or line whose leader's goal is the target
+    /// itself (not on the circle).
     fn at_target<G: NodeGains>(&self, leader: &G) -> bool {
-        !matches!(self.current, Some(NodeShape::Circle { .. })) && !self.literal_at_target && leader.goal_distance() == 0.0
+        !matches!(self.current, Some(NodeShape::Circle { .. })) && self.options.rules.crowd_at_target && leader.goal_distance() == 0.0
     }
 
     pub fn leader(&self) -> Option<usize> {
@@ -244,14 +239,16 @@ impl NodeFormation {
             let (hindered, e) = match self.leader.leader {
                 Some(l) if world.alive[l] => {
                     let error = |q: Vec2| ((world.est_pos[l] - q).norm() - gains[l].goal_distance()).abs();
-                    // [choice] after a hand-over for hindrance, a leader escaping the obstacle
-                    // (following its boundary away from the target) is getting round it, not
-                    // hindered: deposing it sent the lead back to a robot outside a U.
+                    // `rules.hand_over_on_stall`: after a hand-over for hindrance, a leader
+                    // escaping the obstacle (following its boundary away from the target) is
+                    // getting round it, not hindered: deposing it sent the lead back to a
+                    // robot outside a U.
+                    let patient = self.options.rules.hand_over_on_stall;
                     (
                         self.leader.hindered(
                             error,
                             tv.pos,
-                            s.blocked[l] && !(self.escape.escaping(l) && self.leader.held_target().is_some()),
+                            s.blocked[l] && !(patient && self.escape.escaping(l) && self.leader.held_target().is_some()),
                             world.t,
                             &self.stall,
                         ),
@@ -260,10 +257,11 @@ impl NodeFormation {
                 }
                 _ => (false, f64::INFINITY),
             };
-            // [choice] a leader deposed for being hindered is not re-elected within
-            // `stall_window` seconds, so the role does not bounce at an obstacle.
+            // `rules.hand_over_on_stall`: a leader deposed for being hindered is not
+            // re-elected within `stall_window` seconds, so the role does not bounce.
+            let wait = if self.options.rules.hand_over_on_stall { self.stall.window } else { 0.0 };
             s.bar.clear();
-            s.bar.extend(s.blocked.iter().zip(&self.deposed_at).map(|(&b, &t)| b || world.t - t < self.stall.window));
+            s.bar.extend(s.blocked.iter().zip(&self.deposed_at).map(|(&b, &t)| b || world.t - t < wait));
             if let Some(old) = self.leader.hand_over(&world.est_pos, &world.alive, &s.bar, tv.pos, hindered, e, world.t) {
                 self.escape.clear(old, world.t);
                 if hindered {
@@ -280,16 +278,22 @@ impl NodeFormation {
         let shape = self.current.expect("placed");
         s.index.rebuild_for_shape(shape, &diag.nodes, |_| true);
         active_nodes(&s.index, &diag.nodes, &world.est_pos, &world.alive, fg.active_radius, &mut diag.node_active, &mut s.nearest);
-        settled_free_nodes(shape, &diag.node_active, &mut s.settled);
-        // On the circle the held nodes are a closed wall round the target (its centre), and
-        // the formation is at rest about its goal: two robots that contend for one node there
-        // stay put for good, so one of them is sent on (`assign::claim_nodes`, `spread_case_4`).
         let ring = matches!(shape, NodeShape::Circle { .. });
-        // [choice] So is the collinear formation (§3.5), whose leader sits on the target
-        // and which travels with it for good: two holders of one node are sent apart
-        // there too, and a robot walled off goes round the robot most in its way.
+        // `rules.ring_contention`: on the circle the held nodes are a closed wall round the
+        // target (its centre), and the formation is at rest about its goal: two robots that
+        // contend for one node there stay put for good, so one of them is sent on
+        // (`assign::claim_nodes`, `spread_case_4`), and case 4 goes to the ring's last free
+        // nodes (`settled_free_nodes`).
+        let ring_rules = ring && self.options.rules.ring_contention;
+        settled_free_nodes(shape, &diag.node_active, &mut s.settled);
+        if !ring_rules {
+            s.settled.fill(false);
+        }
+        // `rules.crowd_at_target`: so is the collinear formation (§3.5), whose leader sits
+        // on the target and which travels with it for good: two holders of one node are
+        // sent apart there too, and a robot walled off goes round the robot most in its way.
         let at_target = self.at_target(&gains[l]);
-        let contend = (ring && !self.literal_circle) || at_target;
+        let contend = ring_rules || at_target;
         if contend {
             s.claim.clear();
             s.claim.resize(diag.nodes.len(), UNCLAIMED);
@@ -331,8 +335,8 @@ impl NodeFormation {
             err_n += 1;
             if advance {
                 let e = (world.est_pos[i] - diag.nodes[j]).norm();
-                // [choice] a robot pulled to a far free node (case 4) that other robots
-                // wall off is stuck as behind an obstacle: it escapes round them.
+                // `rules.escape_traps`: a robot pulled to a far free node (case 4) that other
+                // robots wall off is stuck as behind an obstacle: it escapes round them.
                 let p = world.est_pos[i];
                 let blocker = if matches!(g, Goal::PullFree(_)) {
                     s.neighbours.of(i).iter().map(|&k| k as usize).filter(|&k| !self.escape.escaping(k)).min_by(|&a, &b| {
@@ -356,12 +360,12 @@ impl NodeFormation {
                 });
                 let near = s.blocked[i] || blocker.is_some();
                 let c = match blocker.filter(|_| !s.blocked[i]) {
-                    // Round a blocking robot on the side where the node lies; [choice] on
+                    // Round a blocking robot on the side where the node lies; on
                     // the circle, in the sense that takes the robot round the centre the
                     // short way to its node (the near robot's side may be the long way).
                     Some(k) => {
                         let around = tangent(unit_from_or(p, world.est_pos[k], vec2(1.0, 0.0)), 1.0);
-                        // [choice] at the target, not the sense that runs into another robot
+                        // `rules.crowd_at_target`: at the target, not the sense that runs into another robot
                         // within r_r: from the pocket between the leader and its neighbour on
                         // the formation the node's side can be the neighbour's.
                         let others = s.neighbours.of(i);
@@ -374,7 +378,7 @@ impl NodeFormation {
                     }
                     None => self.turn(i, p, diag.nodes[j], diag.node_vel[j]),
                 };
-                // [choice] a robot walled off by the ring leaves its escape when it is no
+                // `rules.escape_traps`: a robot walled off by the ring leaves its escape when it is no
                 // longer in case 4 (it found its node) or, `trap_progress` closer, when no
                 // robot within r_r lies towards its node: under noise a few metres of
                 // progress come and go within a second, and the ring is longer than that.
@@ -435,8 +439,9 @@ impl NodeFormation {
     /// `vel` is scratch space for the new node velocities.
     fn place_nodes<G: NodeGains>(&mut self, world: &World, g: &G, tv: &TargetView, l: usize, diag: &mut Diagnostics, vel: &mut Vec<Vec2>) {
         let (p_l, v_l) = (world.est_pos[l], world.est_vel[l]);
-        // [choice] the heading is held while the leader is within one spacing of the
-        // target (the collinear leader settles on it, where n(p_t ← p_l) is undefined).
+        // Reading: the heading is held while the leader is within one spacing of the
+        // target (the collinear leader settles on it, where n(p_t ← p_l) is undefined and
+        // sensing noise would spin the whole line).
         if let Some(e) = heading(p_l, tv.pos).filter(|_| (p_l - tv.pos).norm() > self.spacing || self.current.is_none()) {
             self.heading = e;
         }
@@ -447,7 +452,7 @@ impl NodeFormation {
         // `shape = "circle"` encircles from the start; the others switch inside r_t.
         let circle = self.shape == FormationShape::Circle || (self.encircle && g.approach_radius().is_some_and(|r_t| d_lt <= r_t));
         let (shape, rate) = if circle {
-            (NodeShape::Circle { radius: d_lt.max(circle_min_radius(fg.collision_radius, n)) }, 0.0)
+            (NodeShape::Circle { radius: d_lt.max(circle_min_radius(fg.collision_radius, n)), through_leader: self.options.rules.ring_through_leader }, 0.0)
         } else {
             match self.shape {
                 FormationShape::V | FormationShape::Circle => {
@@ -470,7 +475,7 @@ impl NodeFormation {
         vel.clear();
         vel.resize(n, Vec2::zeros());
         velocities(shape, p_l, v_l, tv.pos, tv.vel, e, self.spacing, rate, turning, vel);
-        // [choice] node accelerations by finite differences of the node velocities (the
+        // Reading (the source gives no a_j): node accelerations by finite differences of the node velocities (the
         // last ones are still in `diag.node_vel`), restarted whenever the nodes change
         // meaning (new leader, count or shape).
         let key = (l, n, circle);
@@ -548,7 +553,7 @@ impl NodeFormation {
                 let (dir, mag) = (&mut diag.rot_dir[i * m..(i + 1) * m], &mut diag.rot_mag[i * m..(i + 1) * m]);
                 let o = avoid_obstacles_turning(world, p, v, f, c, &avoid, self.escape.escaping(i), dir, mag);
                 let r_y = g.follower().collision_radius * YIELD_FRACTION;
-                let give = !self.options.literal_push
+                let give = self.options.rules.give_way
                     && gives_way(o.rotate, p, v, |f| each_near(neighbours, direct, world, i, r_y, |k| f(world.est_pos[k], world.est_vel[k])));
                 let u_o = if give { o.u - o.rotate } else { o.u };
                 let ul = o.f_goal - (v - tv.vel) * g.leader_damping() + tv.acc + u_o;
@@ -590,7 +595,7 @@ impl NodeFormation {
                 }
             };
             each_near(neighbours, direct, world, i, fg.collision_radius, repel_from);
-            // [choice] escaping in case 4 with no obstacle in range: circle the nearest
+            // `rules.escape_traps`: escaping in case 4 with no obstacle in range: circle the nearest
             // robot with the Algorithm 2.1 fallback, as round an obstacle.
             let walled = matches!(self.goals[i], Goal::PullFree(_)) && self.escape.escaping(i) && !o.near;
             let circle = match (walled, avoid.rotation.as_ref(), closest) {
@@ -602,7 +607,7 @@ impl NodeFormation {
             };
             let r_y = fg.collision_radius * YIELD_FRACTION;
             let push = o.rotate + circle.unwrap_or_else(Vec2::zeros);
-            let give = !self.options.literal_push
+            let give = self.options.rules.give_way
                 && gives_way(push, p, v, |f| each_near(neighbours, direct, world, i, r_y, |k| f(world.est_pos[k], world.est_vel[k])));
             let (u_o, uk) = if give { (o.u - o.rotate, uk) } else { (o.u, circle.map_or(uk, |w| uk + w)) };
             u[i] = o.f_goal - (v - v_q) * fg.node_damping + a_q + u_o + uk;
@@ -610,7 +615,7 @@ impl NodeFormation {
     }
 }
 
-/// [choice] A robot's rotational push (round an obstacle, or round the robot that walls
+/// `rules.give_way`: a robot's rotational push (round an obstacle, or round the robot that walls
 /// it off) gives way to the robots within this fraction of r_r: it is dropped while one
 /// of them lies in its direction and is closing in. The push takes the Algorithm 2.1
 /// fallback magnitude, several times the (3.37) repulsion at any distance, so two robots
@@ -648,7 +653,7 @@ fn each_near(neighbours: &mut Neighbours, direct: bool, world: &World, i: usize,
     }
 }
 
-/// [choice] How a walled-off follower at `p` of the collinear formation ranks a robot at
+/// `rules.crowd_at_target`: how a walled-off follower at `p` of the collinear formation ranks a robot at
 /// `q` as the one to circle (lowest first; the others rank by distance): by the angle
 /// between `q` and its node at `goal` as seen from `p`. Beside the leader its neighbour on
 /// the formation is as near, and circling that one runs into the leader.
@@ -656,7 +661,7 @@ fn in_way_rank(p: Vec2, q: Vec2, goal: Vec2) -> f64 {
     -unit_from_or(q, p, vec2(1.0, 0.0)).dot(&unit_from_or(goal, p, vec2(1.0, 0.0)))
 }
 
-/// The control that keeps `|v + u dt|` at most `cap` (the leader's speed cap, [choice]).
+/// The control that keeps `|v + u dt|` at most `cap` (`rules.cap_leader_speed`).
 fn cap_speed(u: Vec2, v: Vec2, cap: f64, dt: f64) -> Vec2 {
     let next = v + u * dt;
     let s = next.norm();
@@ -687,37 +692,44 @@ mod tests {
 
     /// The deadlock of ch3_noise_angle after the switch to the circle: seven robots hold
     /// nodes 0-6 of the ring of nine (r_τ^min = 65.8 m), the two others stand outside it
-    /// opposite the free nodes 7 and 8, both in case 4. The literal case 4 pulls each
-    /// straight across the ring, which the ring's repulsion (3.38) balances for good; with
-    /// the settled nodes and the escape round the ring both hold a node within 150 s.
+    /// opposite the free nodes 7 and 8, both in case 4. As printed (the dissertation
+    /// profile) case 4 pulls each straight across the ring, which the ring's repulsion
+    /// (3.38) balances for good; with the robust profile's settled nodes and escape round
+    /// the ring both hold a node within 150 s.
     #[test]
-    fn two_free_robots_outside_a_full_ring_reach_the_free_nodes() {
+    fn two_free_robots_outside_a_full_ring_reach_the_free_nodes_under_the_robust_profile() {
         let r = 45.0 / (2.0 * (std::f64::consts::PI / 9.0).sin());
         let at = |rho: f64, deg: f64| format!("[{:.3}, {:.3}]", rho * deg.to_radians().cos(), rho * deg.to_radians().sin());
         let mut pos = vec!["[60.0, 0.0]".to_string()];
         pos.extend((1..7).map(|k| at(r, 40.0 * k as f64)));
         pos.extend([at(110.0, 100.0), at(110.0, 140.0)]);
-        let text = format!(
-            "name = \"ring\"\nduration = 150.0\ncontroller = \"shape\"\n[robots]\npositions = [{}]\nmax_speed = 5.0\nmax_accel = 20.0\n[[targets]]\nstart = [0.0, 0.0]\n[formation]\nshape = \"circle\"\n",
-            pos.join(", ")
-        );
-        let mut sim = Sim::from_toml(&text, None).expect("scenario");
-        let crate::controller::Controller::Shape(d) = &sim.controller else { panic!("shape controller") };
-        let f = d.law.formation();
-        assert_eq!(f.leader(), Some(0));
-        assert!(matches!(f.goal(7), crate::formation::assign::Goal::PullFree(_)), "{:?}", f.goal(7));
-        assert!(matches!(f.goal(8), crate::formation::assign::Goal::PullFree(_)), "{:?}", f.goal(8));
-        let mut settled_at = None;
-        while !sim.finished() {
-            sim.step(Action::Avf).unwrap();
-            let all_held = (1..9).all(|i| sim.diag.role[i] == Role::Active);
-            if all_held && sim.diag.formation_error < 5.0 {
-                settled_at.get_or_insert(sim.world.t);
-            } else {
-                settled_at = None;
+        for profile in ["dissertation", "robust"] {
+            let text = format!(
+                "name = \"ring\"\nduration = 150.0\ncontroller = \"shape\"\n[robots]\npositions = [{}]\nmax_speed = 5.0\nmax_accel = 20.0\n[[targets]]\nstart = [0.0, 0.0]\n[formation]\nshape = \"circle\"\n[options]\nprofile = \"{profile}\"\n",
+                pos.join(", ")
+            );
+            let mut sim = Sim::from_toml(&text, None).expect("scenario");
+            let crate::controller::Controller::Shape(d) = &sim.controller else { panic!("shape controller") };
+            let f = d.law.formation();
+            assert_eq!(f.leader(), Some(0));
+            assert!(matches!(f.goal(7), crate::formation::assign::Goal::PullFree(_)), "{:?}", f.goal(7));
+            assert!(matches!(f.goal(8), crate::formation::assign::Goal::PullFree(_)), "{:?}", f.goal(8));
+            let mut settled_at = None;
+            while !sim.finished() {
+                sim.step(Action::Avf).unwrap();
+                let all_held = (1..9).all(|i| sim.diag.role[i] == Role::Active);
+                if all_held && sim.diag.formation_error < 5.0 {
+                    settled_at.get_or_insert(sim.world.t);
+                } else {
+                    settled_at = None;
+                }
             }
+            if profile == "robust" {
+                assert!(settled_at.is_some(), "robots 7 and 8 never reach nodes (formation error {:.1} m)", sim.diag.formation_error);
+            } else {
+                assert!(settled_at.is_none(), "as printed the two stay outside the ring (formation error {:.1} m)", sim.diag.formation_error);
+            }
+            assert_eq!(sim.metrics.robot_collisions, 0, "{profile}: no pair closer than the collision distance");
         }
-        assert!(settled_at.is_some(), "robots 7 and 8 never reach nodes (formation error {:.1} m)", sim.diag.formation_error);
-        assert_eq!(sim.metrics.robot_collisions, 0, "no pair closer than the collision distance");
     }
 }

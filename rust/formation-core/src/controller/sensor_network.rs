@@ -68,7 +68,8 @@ const SPLIT_LINE_TOLERANCE: f64 = 1e-9;
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SensorNetworkLaw {
     split: SplitMode,
-    literal_membership: bool,
+    /// `rules.separate_groups`.
+    separate_groups: bool,
     reach_tolerance: f64,
     groups: Groups,
     member: Vec<bool>,
@@ -96,8 +97,8 @@ impl Law for SensorNetworkLaw {
         SensorNetworkGains::from_table(&cfg.gains, cfg.controller.name())?.check()?;
         let (n, m) = (world.n_robots(), world.spec.targets.len());
         Ok(Self {
+            separate_groups: cfg.options.rules().separate_groups,
             split: cfg.options.split,
-            literal_membership: cfg.options.literal_membership,
             reach_tolerance: cfg.options.reach_tolerance,
             groups: Groups::new(n, m),
             member: vec![false; n],
@@ -127,13 +128,14 @@ impl Law for SensorNetworkLaw {
             let g = &gains[i];
             let gi = group[i];
             let mut ui = Vec2::zeros();
-            // Links (4.7) within the group; other groups' sensors only repel (spec [choice]:
-            // a link across groups would hold split groups together).
+            // Links (4.7) with every neighbour in r_α, as (5.2) and (5.17) print;
+            // `rules.separate_groups`: other groups' sensors only repel (a link across
+            // groups holds split groups together).
             for &j in self.hood.of(i) {
                 let j = j as usize;
                 let d = (p[i] - p[j]).norm();
                 let away = away_from(p[i], p[j], i, j);
-                ui += if group[j] == gi && gi >= 0 {
+                ui += if !self.separate_groups || (group[j] == gi && gi >= 0) {
                     damped(link(d, away, g.r_alpha0, g.r_alpha(), g.link_repulsion, g.link_attraction), v[i], v[j], g.link_damping)
                 } else {
                     link_repulsion(d, away, g.r_alpha0, g.link_repulsion, g.link_attraction)
@@ -183,7 +185,8 @@ impl Law for SensorNetworkLaw {
             neighbours: &of,
             r_alpha0: g0.r_alpha0,
             lambda: g0.lambda,
-            literal: self.literal_membership,
+            // Counting only members is the reading Fig. 5.1's text forces (`formation/energy.rs`).
+            literal: false,
         };
         self.membership.classify(&inp, &mut self.level, &mut self.member);
         self.diagnose(world, &g0, diag);

@@ -81,13 +81,13 @@ macro_rules! formation_node_gains {
                     c1: $g.rotation_scale_aligned,
                     c2: $g.rotation_scale_opposed,
                     lambda_o: $g.rotation_offset,
-                    literal: o.literal,
+                    literal: false,
                     balance_eps: RotationParams::CHAPTER_2.balance_eps,
                 }),
                 rule: o.rule,
                 trap_speed: o.trap.speed,
                 escape_reach: o.escape_reach,
-                give_way: !o.literal_push,
+                give_way: o.rules.give_way,
             }
         }
 

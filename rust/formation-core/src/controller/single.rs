@@ -22,7 +22,7 @@ use crate::field::attract_target::{capped_linear_unit, track};
 use crate::field::rotate_around_obstacle::{RotationParams, direction_by_rule};
 use crate::gains;
 use crate::math::Vec2;
-use crate::scenario::{RotationRule, ScenarioConfig};
+use crate::scenario::{RotationRule, Rules, ScenarioConfig};
 use crate::world::World;
 
 gains! {
@@ -55,13 +55,13 @@ impl SingleGains {
                 c1: self.rotation_scale_aligned,
                 c2: self.rotation_scale_opposed,
                 lambda_o: self.rotation_offset,
-                literal: o.literal,
+                literal: false,
                 balance_eps: RotationParams::CHAPTER_2.balance_eps,
             }),
             rule: o.rule,
             trap_speed: o.trap.speed,
             escape_reach: o.escape_reach,
-            give_way: !o.literal_push,
+            give_way: o.rules.give_way,
         }
     }
 }
@@ -71,13 +71,11 @@ impl SingleGains {
 pub struct RotationOptions {
     pub enabled: bool,
     pub rule: RotationRule,
-    pub literal: bool,
     pub horizon: f64,
     pub trap: TrapParams,
     pub escape_reach: f64,
-    /// `options.literal_push`: the rotational push never gives way (README "Giving way").
-    #[serde(default)]
-    pub literal_push: bool,
+    /// The engineered rules in force (`options.profile`, `[options.rules]`).
+    pub rules: Rules,
 }
 
 impl RotationOptions {
@@ -86,11 +84,10 @@ impl RotationOptions {
         Self {
             enabled: o.rotational_field,
             rule: o.rotation_rule,
-            literal: o.literal_algorithm,
             horizon: o.prediction_horizon,
-            trap: TrapParams { speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance, stall: o.trap_stall },
+            trap: TrapParams::from_options(o),
             escape_reach: o.escape_reach,
-            literal_push: o.literal_push,
+            rules: o.rules(),
         }
     }
 }

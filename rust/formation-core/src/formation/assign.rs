@@ -305,7 +305,7 @@ mod tests {
         let mut act = [true; 9];
         act[2] = false;
         act[8] = false;
-        settled_free_nodes(NodeShape::Circle { radius: 65.8 }, &act, &mut settled);
+        settled_free_nodes(NodeShape::Circle { radius: 65.8, through_leader: true }, &act, &mut settled);
         assert_eq!(settled.iter().positions(), vec![7, 8]);
         // V of 9: arms 1..4 and 5..8; one free node on the right arm, two on the left.
         let mut act = [true; 9];
@@ -321,7 +321,7 @@ mod tests {
     #[test]
     fn case_4_on_the_ring_goes_to_a_settled_node() {
         let q: Vec<Vec2> = (0..9).map(|j| vec2(65.8 * (0.7 * j as f64).cos(), 65.8 * (0.7 * j as f64).sin())).collect();
-        let ring = NodeShape::Circle { radius: 65.8 };
+        let ring = NodeShape::Circle { radius: 65.8, through_leader: true };
         let mut act = [true; 9];
         act[3] = false;
         act[8] = false;
@@ -358,7 +358,7 @@ mod tests {
 
     #[test]
     fn of_two_robots_within_r_a_of_one_ring_node_the_nearer_holds_it() {
-        let ring = NodeShape::Circle { radius: 65.8 };
+        let ring = NodeShape::Circle { radius: 65.8, through_leader: true };
         let q: Vec<Vec2> = (0..9).map(|j| vec2(65.8 * (0.7 * j as f64).cos(), 65.8 * (0.7 * j as f64).sin())).collect();
         // Robots 1 and 2 stand 19 m and 20 m either side of node 3 (both within r_a);
         // robots 3 and 8 hold nodes 1 and 2, the others their own: node 8 is free.
@@ -407,7 +407,7 @@ mod tests {
 
     #[test]
     fn a_robot_just_outside_r_a_moves_up_to_a_free_predecessor() {
-        let ring = NodeShape::Circle { radius: 65.8 };
+        let ring = NodeShape::Circle { radius: 65.8, through_leader: true };
         let q: Vec<Vec2> = (0..9).map(|j| vec2(65.8 * (0.7 * j as f64).cos(), 65.8 * (0.7 * j as f64).sin())).collect();
         let mut act = [true; 9];
         act[3] = false;

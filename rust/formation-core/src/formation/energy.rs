@@ -45,9 +45,10 @@ pub struct MembershipInput<'a> {
     pub neighbours: &'a dyn Fn(usize) -> &'a [u32],
     pub r_alpha0: f64,
     pub lambda: f64,
-    /// true: c_e counts every neighbour in level n−1 as (5.7)–(5.8) print; false
-    /// (default, spec [choice]): only those already found to be members, so a cluster
-    /// detached from the group (S8–S10 in Fig. 5.1) stays free.
+    /// false (the law's reading): c_e counts only the neighbours in level n−1 already
+    /// found to be members, so a cluster detached from the group (S8–S10 in Fig. 5.1)
+    /// stays free as the text says; true counts every neighbour there, which makes S10 a
+    /// member (the unit test below), against the text.
     pub literal: bool,
 }
 

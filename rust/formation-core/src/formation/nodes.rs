@@ -17,9 +17,14 @@ pub enum NodeShape {
     LineCentered { delta: f64 },
     /// (3.10)–(3.13): two arms at ±φ/2 behind the leader.
     V { phi: f64 },
-    /// (3.15)–(3.17): N equal arcs on a circle of `radius` through the leader, round
-    /// the target (centred on it unless the radius sits at its floor, `ring_centre`).
-    Circle { radius: f64 },
+    /// (3.15)–(3.17): N equal arcs on a circle of `radius` round the target, node 0 on
+    /// the leader's bearing; `through_leader` (`rules.ring_through_leader`) moves a ring
+    /// held at its floor so that it passes through the leader (`ring_centre`).
+    Circle {
+        radius: f64,
+        #[serde(default)]
+        through_leader: bool,
+    },
 }
 
 /// The unit heading `e = n(p_t ← p_l)`, or None when the leader sits on the target.
@@ -121,9 +126,9 @@ fn half_angle(shape: NodeShape) -> f64 {
 pub fn place(shape: NodeShape, p_l: Vec2, p_t: Vec2, e: Vec2, d: f64, out: &mut [Vec2]) {
     let n = out.len();
     match shape {
-        NodeShape::Circle { radius } => {
+        NodeShape::Circle { radius, through_leader } => {
             let theta0 = bearing(p_l, p_t, e);
-            let c = ring_centre(p_l, p_t, radius, theta0);
+            let c = if through_leader { ring_centre(p_l, p_t, radius, theta0) } else { p_t };
             for (j, q) in out.iter_mut().enumerate() {
                 let th = theta0 + std::f64::consts::TAU * j as f64 / n as f64;
                 *q = c + Vec2::new(th.cos(), th.sin()) * radius;
@@ -140,8 +145,9 @@ pub fn place(shape: NodeShape, p_l: Vec2, p_t: Vec2, e: Vec2, d: f64, out: &mut 
 }
 
 /// Centre of the ring of `radius` whose node 0, at bearing `theta0` (3.17), is the
-/// leader: the target itself while the leader is `radius` from it (3.15); [choice] a
-/// ring held at its floor r_τ^min, wider than the leader's distance, is moved along
+/// leader: the target itself while the leader is `radius` from it (3.15);
+/// `rules.ring_through_leader`: a ring held at its floor r_τ^min, wider than the
+/// leader's distance, is moved along
 /// that bearing so that it still passes through the leader. Centred on the target, it
 /// left the leader (held at r_τ by (3.44)) inside the ring, r_τ^min − r_τ from node 0
 /// (27 m with 12 robots), and the followers next to it stood off each other for good.
@@ -172,7 +178,7 @@ pub fn velocities(shape: NodeShape, p_l: Vec2, v_l: Vec2, p_t: Vec2, v_t: Vec2, 
     let n = out.len();
     let perp = |v: Vec2| Vec2::new(-v.y, v.x);
     match shape {
-        NodeShape::Circle { radius } => {
+        NodeShape::Circle { radius, through_leader } => {
             let r = p_l - p_t;
             let d_lt = r.norm();
             let (theta_rate, radius_rate) = if d_lt > EPS {
@@ -185,7 +191,7 @@ pub fn velocities(shape: NodeShape, p_l: Vec2, v_l: Vec2, p_t: Vec2, v_t: Vec2, 
             let theta0 = bearing(p_l, p_t, e);
             // At the floor the ring turns about its centre with the leader's bearing rate
             // and is carried by the leader (node 0 moves with it).
-            let floor = at_floor(p_l, p_t, radius);
+            let floor = through_leader && at_floor(p_l, p_t, radius);
             let u0 = Vec2::new(theta0.cos(), theta0.sin());
             for (j, v) in out.iter_mut().enumerate() {
                 let th = theta0 + std::f64::consts::TAU * j as f64 / n as f64;

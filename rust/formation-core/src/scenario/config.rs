@@ -52,8 +52,9 @@ pub struct FigureConfig {
     pub ylim: Option<[f64; 2]>,
 }
 
-/// One reported behaviour: a statistic of a per-step quantity over a time window,
-/// bounded below and/or above (see `expect.rs`).
+/// One reported behaviour: a statistic of a per-step quantity over a time window, held
+/// against the number the source reports by the tolerance rule of `expect.rs`, or
+/// bounded by explicit `min` / `max` (a user's own claim).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExpectConfig {
@@ -88,13 +89,65 @@ pub struct ExpectConfig {
     /// counter-clockwise from +x (β_d for the collinear heading).
     #[serde(default)]
     pub angle: Option<f64>,
+    /// The number the source reports, in the statistic's unit (s for times, m, m/s, rad,
+    /// or a count); the bound follows from it by the tolerance rule (`expect::tolerance`).
+    #[serde(default)]
+    pub reported: Option<f64>,
+    /// How the statistic is held against `reported`: within the tolerance either side
+    /// (`about`), at most `reported` + tolerance (`at_most`, "by ~70 s", "→ 0"), or at
+    /// least `reported` − tolerance (`at_least`).
+    #[serde(default)]
+    pub compare: Compare,
     #[serde(default)]
     pub min: Option<f64>,
     #[serde(default)]
     pub max: Option<f64>,
-    /// Why the bound is what it is, where it departs from the reported number.
+    /// How the claim is read, where the source's statement needs a reading.
     #[serde(default)]
     pub note: String,
+    /// Why a profile departs from the claim (measured: the claim fails under it at some
+    /// seeds), per profile.
+    #[serde(default)]
+    pub departs: Departs,
+}
+
+/// How a statistic is held against the reported number.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Compare {
+    #[default]
+    About,
+    AtMost,
+    AtLeast,
+}
+
+impl Compare {
+    pub fn name(self) -> &'static str {
+        match self {
+            Compare::About => "about",
+            Compare::AtMost => "at_most",
+            Compare::AtLeast => "at_least",
+        }
+    }
+}
+
+/// The reason each profile departs from a claim, if it does.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Departs {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dissertation: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<String>,
+}
+
+impl Departs {
+    pub fn of(&self, p: Profile) -> Option<&str> {
+        match p {
+            Profile::Dissertation => self.dissertation.as_deref(),
+            Profile::Robust => self.robust.as_deref(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -112,9 +165,10 @@ pub enum Quantity {
     MaxSpeed,
     /// Speed of robot `robot`, m/s.
     RobotSpeed,
-    /// Smallest distance between two alive robots now, m.
+    /// Smallest distance between two alive robots (of `robots` if given) now, m.
     MinRobotDistance,
-    /// Largest distance between two alive robots now (the swarm's extent), m.
+    /// Largest distance between two alive robots (of `robots` if given) now, m: the
+    /// swarm's extent, or with `robots = [i, j]` the distance between robots i and j.
     MaxRobotDistance,
     /// Smallest obstacle clearance of an alive robot now, m.
     MinObstacleClearance,
@@ -158,6 +212,9 @@ pub enum Quantity {
     /// A fingerprint of the node each robot holds or heads for: only its `changes` and
     /// `first_change` mean something (node re-assignments, e.g. swaps).
     NodeAssignment,
+    /// Connected parts of the link graph (the diagnostics' neighbour sets) over the alive
+    /// robots: 1 when every robot is linked to the others, directly or through others.
+    LinkComponents,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -462,6 +519,13 @@ pub enum ObstacleSharing {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptionsConfig {
+    /// Which controller: the dissertation's laws as printed (default) or those laws plus
+    /// the engineered rules of [`Rules`] (`docs/controller.md`).
+    #[serde(default)]
+    pub profile: Profile,
+    /// Each engineered rule on or off, overriding the profile's setting for it.
+    #[serde(default)]
+    pub rules: RulesConfig,
     /// false: plain potential fields, no rotational field (Fig. 2.12).
     #[serde(default = "default_true")]
     pub rotational_field: bool,
@@ -470,40 +534,30 @@ pub struct OptionsConfig {
     /// Δt of Table 2.1: how far ahead the target position C is predicted, s.
     #[serde(default = "default_horizon")]
     pub prediction_horizon: f64,
-    /// true: Algorithm 2.1 exactly as printed (fallback only when the discriminant is
-    /// negative); false: also when the robot is trapped (spec §1 [choice]).
-    #[serde(default)]
-    pub literal_algorithm: bool,
-    /// Speed below which a robot inside r_β counts as trapped, m/s.
+    /// Speed below which a robot inside r_β counts as trapped, m/s: Algorithm 2.1 then
+    /// takes its fallback magnitude (the reading that keeps the fallback alive).
     #[serde(default = "default_trap_speed")]
     pub trap_speed: f64,
-    /// A robot inside r_β that has come less than this closer to its goal over
-    /// `trap_window` seconds is trapped too (it may be circling in a U), m; it escapes
-    /// until it is this much closer than where it was trapped (`controller/escape.rs`).
+    /// `rules.escape_traps`: a robot inside r_β that has come less than this closer to
+    /// its goal over `trap_window` seconds is trapped too, and it escapes until it is
+    /// this much closer than where it was trapped, m (`controller/escape.rs`).
     #[serde(default = "default_trap_progress")]
     pub trap_progress: f64,
-    /// The window of `trap_progress`, s; also how long an escaping robot may be out of
-    /// every obstacle's range before it gives up the escape.
+    /// `rules.escape_traps`: the window of `trap_progress`, s; also how long an escaping
+    /// robot may be out of every obstacle's range before it gives up the escape.
     #[serde(default = "default_trap_window")]
     pub trap_window: f64,
-    /// An escape that has not taken the robot `trap_progress` from where it was
-    /// `trap_window` seconds before ends (default, [choice]; README "Trap detection and
-    /// escape"); false keeps it to the goal-progress and out-of-range rules.
-    #[serde(default = "crate::yes")]
-    pub trap_stall: bool,
-    /// How far, in multiples of r_β, an escaping robot keeps following its obstacle.
+    /// `rules.escape_traps`: how far, in multiples of r_β, an escaping robot keeps
+    /// following its obstacle.
     #[serde(default = "default_escape_reach")]
     pub escape_reach: f64,
-    /// The formation leader (ch. 3) keeps its speed below this fraction of
-    /// `robots.max_speed`, so that its virtual nodes stay slower than the robots that
-    /// must reach them (the condition of Theorem 3.1) [choice]; 1 turns it off.
+    /// `rules.cap_leader_speed`: the formation leader (ch. 3) keeps its speed below this
+    /// fraction of `robots.max_speed`.
     #[serde(default = "default_leader_speed_fraction")]
     pub leader_speed_fraction: f64,
-    /// Leader hand-over (Alg. 3.2): a leader that has made less than this progress over
-    /// `stall_window` seconds, towards where its target was when the window began,
-    /// while an obstacle is in r_β is hindered (default 5 m, [choice] "trapped";
-    /// `formation/leader.rs`). 0 disables the progress condition (an obstacle in r_β
-    /// suffices, the algorithm as printed).
+    /// `rules.hand_over_on_stall`: a leader with an obstacle in r_β is hindered only once
+    /// it has made less than this progress over `stall_window` seconds, m; 0 hands over
+    /// at the obstacle, as Algorithm 3.2 prints.
     #[serde(default = "default_stall_progress")]
     pub stall_progress: f64,
     #[serde(default = "default_stall_window")]
@@ -521,47 +575,144 @@ pub struct OptionsConfig {
     /// Finish when reached (the env's success termination); `run` ignores it.
     #[serde(default)]
     pub stop_on_success: bool,
-    /// Sensor network membership (Fig. 5.2): true counts every neighbour one energy
-    /// level down as (5.7)-(5.8) print; false (default, spec [choice]) only those
-    /// already found to be members, so a cluster detached from the group stays free.
-    #[serde(default)]
-    pub literal_membership: bool,
-    /// Node reaching on the circle (Algorithm 3.1): true as printed; false (default, spec
-    /// [choice]) with the contention rules of `formation/assign.rs` (claims, one robot
-    /// per free node in case 4, moving up from the edge of r_a).
-    #[serde(default)]
-    pub literal_circle: bool,
-    /// Node reaching of the collinear formation (§3.5, Algorithm 3.1), whose leader sits
-    /// on the target: true as printed; false (default, spec [choice]) with two followers
-    /// within r_a of one node sent apart and a follower walled off beside the leader
-    /// taken round the robot most in its way, in the sense free of other robots (README
-    /// "Followers in a crowd").
-    #[serde(default)]
-    pub literal_at_target: bool,
-    /// The orientation term −k_l2^t (p_l − p_β) of the collinear leader (3.58): true
-    /// always applied, as printed; false (default, spec [choice]) dropped while the lead
-    /// has been handed on for hindrance at an obstacle that no leader has got past yet
-    /// and the leader has an obstacle within 1.1 r_β (README "Leader hindrance").
-    #[serde(default)]
-    pub literal_heading: bool,
-    /// The rotational push: true summed into `u` always, as (2.17) and (3.2) print;
-    /// false (default, spec [choice]) it gives way: in the formation laws (ch. 3) the
-    /// push round an obstacle or round the robot walling a follower off is dropped while
-    /// a robot within r_r/3 lies in its direction and is closing in, in every law at a
-    /// concave corner the turn pointing into the other obstacle is dropped, and in the
-    /// cooperative law the other robots' summed terms are not applied towards a robot
-    /// within r_α0/2 closing in (README "Giving way").
-    #[serde(default)]
-    pub literal_push: bool,
-    /// Neighbour links of the cooperative and adaptive laws (ch. 4): true links each
-    /// robot to every robot within r_α as (4.2) prints; false (default, [choice]) keeps
-    /// the repulsion from every robot within the link's zero spacing but the attraction
-    /// beyond it only between Gabriel-graph neighbours, so a crowded swarm does not pull
-    /// itself together through the second neighbours it gains (README "Links of large
-    /// swarms"). The sensor network keeps (5.2) as printed.
-    #[serde(default)]
-    pub literal_links: bool,
 }
+
+impl OptionsConfig {
+    /// The engineered rules in force: the profile's, with `[options.rules]` applied.
+    pub fn rules(&self) -> Rules {
+        self.rules.resolve(self.profile)
+    }
+}
+
+/// The controller profile (`options.profile`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    /// The laws as printed, plus only the readings the print forces.
+    #[default]
+    Dissertation,
+    /// The dissertation's laws plus every engineered rule of [`Rules`].
+    Robust,
+}
+
+impl Profile {
+    pub const ALL: [Profile; 2] = [Profile::Dissertation, Profile::Robust];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Dissertation => "dissertation",
+            Profile::Robust => "robust",
+        }
+    }
+}
+
+macro_rules! rules {
+    ($($(#[doc = $doc:literal])+ $name:ident,)+) => {
+        /// The engineered rules: behaviour the dissertation does not describe, each on under
+        /// the `robust` profile and off under `dissertation` unless `[options.rules]` says
+        /// otherwise. `docs/controller.md` says what each buys.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+        pub struct Rules {
+            $($(#[doc = $doc])+ pub $name: bool,)+
+        }
+
+        /// `[options.rules]`: a rule named here is set as given, the others follow the profile.
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct RulesConfig {
+            $($(#[doc = $doc])+ #[serde(default, skip_serializing_if = "Option::is_none")] pub $name: Option<bool>,)+
+        }
+
+        impl Rules {
+            /// Every rule's name, in the order of the docs' table.
+            pub const NAMES: &'static [&'static str] = &[$(stringify!($name)),+];
+            /// Every rule's one-line description.
+            pub const DOCS: &'static [&'static str] = &[$(concat!($($doc),+)),+];
+
+            /// Every rule on (`robust`) or off (`dissertation`).
+            pub const fn all(on: bool) -> Self {
+                Self { $($name: on,)+ }
+            }
+
+            /// The rule called `name`, if there is one.
+            pub fn get(&self, name: &str) -> Option<bool> {
+                match name {
+                    $(stringify!($name) => Some(self.$name),)+
+                    _ => None,
+                }
+            }
+
+            /// Sets the rule called `name`; false if there is none.
+            pub fn set(&mut self, name: &str, on: bool) -> bool {
+                match name {
+                    $(stringify!($name) => { self.$name = on; true })+
+                    _ => false,
+                }
+            }
+        }
+
+        impl RulesConfig {
+            pub fn resolve(&self, profile: Profile) -> Rules {
+                let base = Rules::all(profile == Profile::Robust);
+                Rules { $($name: self.$name.unwrap_or(base.$name),)+ }
+            }
+        }
+    };
+}
+
+rules! {
+    /// A robot trapped at an obstacle (slow, or making no progress towards its goal for
+    /// `trap_window`) or walled off by robots in case 4 of Algorithm 3.1 follows the
+    /// boundary round it with its turn latched, until it has gained `trap_progress`.
+    escape_traps,
+    /// An escape that has not taken the robot `trap_progress` from where it was
+    /// `trap_window` seconds before ends (and may start afresh with a new turn).
+    end_stalled_escapes,
+    /// The formation leader keeps below `leader_speed_fraction` of `robots.max_speed`, so
+    /// its virtual nodes stay slower than the robots that must reach them.
+    cap_leader_speed,
+    /// A leader at an obstacle hands over only once it has stalled (`stall_progress` over
+    /// `stall_window`, doubling with each hand-over), and a deposed leader waits a window.
+    hand_over_on_stall,
+    /// A rotational push gives way to a robot it would drive the robot into, and at a
+    /// concave corner the turn into the other obstacle is dropped.
+    give_way,
+    /// The collinear leader drops the orientation term near an obstacle after the lead
+    /// was handed on there, until a leader has got past it.
+    release_heading,
+    /// Link attraction (chapter 4) only between Gabriel-graph neighbours; every robot in
+    /// range still repels.
+    gabriel_links,
+    /// On the circle two robots contending for one node are sent apart, case 4 sends one
+    /// robot per free node and to the ring's last free nodes, and a robot at the edge of
+    /// r_a moves up at once.
+    ring_contention,
+    /// In the collinear formation two holders of one node are sent apart, and a walled-off
+    /// follower goes round the robot most in its way, in the sense free of other robots.
+    crowd_at_target,
+    /// The ring held at its floor radius r_τ^min passes through the leader (centred
+    /// beyond the target) instead of round the target with the leader inside it.
+    ring_through_leader,
+    /// The other robots' shared obstacle terms (4.30) never push a robot into an obstacle
+    /// it senses itself.
+    shield_own_obstacle,
+    /// Sensors of different groups (chapter 5) only repel each other; the link's
+    /// attraction acts within a group.
+    separate_groups,
+}
+
+/// Options that were replaced by the profile and its rules: the key, and what to write
+/// instead.
+pub const REPLACED_OPTIONS: &[(&str, &str)] = &[
+    ("literal_algorithm", "Algorithm 2.1 always runs as the dissertation profile reads it; remove the key"),
+    ("literal_push", "`options.rules.give_way = false` (literal_push = true) or `true` (false)"),
+    ("literal_links", "`options.rules.gabriel_links = false` (literal_links = true) or `true` (false)"),
+    ("literal_circle", "`options.rules.ring_contention = false` (literal_circle = true) or `true` (false)"),
+    ("literal_at_target", "`options.rules.crowd_at_target = false` (literal_at_target = true) or `true` (false)"),
+    ("literal_heading", "`options.rules.release_heading = false` (literal_heading = true) or `true` (false)"),
+    ("literal_membership", "membership always counts only members, the reading Fig. 5.1 forces; remove the key"),
+    ("trap_stall", "`options.rules.end_stalled_escapes = true | false`"),
+];
 
 fn default_rotation_rule() -> RotationRule {
     RotationRule::Target

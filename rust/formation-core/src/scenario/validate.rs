@@ -127,8 +127,15 @@ fn expect(path: &str, e: &ExpectConfig, n: usize, targets: usize) -> Result<()> 
         (false, Some(_)) => return Err(CoreError::config(format!("{path}.level"), "only allowed with first_time_* / last_time_* statistics")),
         _ => {}
     }
-    if e.min.is_none() && e.max.is_none() {
-        return Err(CoreError::config(path, "give `min`, `max` or both: an expectation without a bound cannot fail"));
+    if let Some(x) = e.reported {
+        finite(&format!("{path}.reported"), x)?;
+        if e.min.is_some() || e.max.is_some() {
+            return Err(CoreError::config(path, "give `reported` (the bound follows by the tolerance rule) or `min` / `max`, not both"));
+        }
+    } else if e.compare != Compare::About {
+        return Err(CoreError::config(format!("{path}.compare"), "only allowed with `reported`"));
+    } else if e.min.is_none() && e.max.is_none() {
+        return Err(CoreError::config(path, "give `reported`, or `min`, `max` or both: an expectation without a bound cannot fail"));
     }
     for (k, v) in [("min", e.min), ("max", e.max)] {
         if let Some(v) = v {
@@ -146,14 +153,17 @@ fn expect(path: &str, e: &ExpectConfig, n: usize, targets: usize) -> Result<()> 
 /// `robots` of a subset quantity: indices in range, enough of them for the quantity.
 fn expect_robots(path: &str, e: &ExpectConfig, set: &[usize], n: usize) -> Result<()> {
     use Quantity as Q;
-    if !matches!(e.quantity, Q::CentroidX | Q::CentroidY | Q::SpacingDeviation | Q::NeighbourDistance) {
-        return Err(CoreError::config(format!("{path}.robots"), "only allowed with centroid_x, centroid_y, spacing_deviation or neighbour_distance"));
+    if !matches!(e.quantity, Q::CentroidX | Q::CentroidY | Q::SpacingDeviation | Q::NeighbourDistance | Q::MinRobotDistance | Q::MaxRobotDistance) {
+        return Err(CoreError::config(
+            format!("{path}.robots"),
+            "only allowed with centroid_x, centroid_y, spacing_deviation, neighbour_distance, min_robot_distance or max_robot_distance",
+        ));
     }
     if let Some(r) = set.iter().find(|&&r| r >= n) {
         return Err(CoreError::bad_value(format!("{path}.robots"), r, format!("must list robot indices in 0..{n}")));
     }
     let others = set.iter().filter(|&&r| Some(r) != e.robot).count();
-    let need = if e.quantity == Q::SpacingDeviation { 2 } else { 1 };
+    let need = if matches!(e.quantity, Q::SpacingDeviation | Q::MinRobotDistance | Q::MaxRobotDistance) { 2 } else { 1 };
     if others < need {
         return Err(CoreError::config(format!("{path}.robots"), format!("must list at least {need} robot(s) other than `robot`")));
     }
