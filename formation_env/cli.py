@@ -43,9 +43,20 @@ def cmd_run(a: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(a: argparse.Namespace) -> int:
-    from formation_env.reproduce import reproduce
+    import json
 
-    report = reproduce(Path(a.out), only=a.only, quick=a.quick, seeds=a.seeds)
+    from formation_env.reproduce import rate_table, reproduce
+
+    if a.rates:
+        from formation_env.scenario import preset_names
+        import fnmatch
+
+        names = [n for n in preset_names() if fnmatch.fnmatch(n, a.only or "*")]
+        table = rate_table(names, seeds=a.seeds or 20, progress=True)
+        Path(a.rates).write_text(json.dumps(table, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        print(f"pass rates: {a.rates}")
+        return 0
+    report = reproduce(Path(a.out), only=a.only, quick=a.quick, seeds=a.seeds, ablation=False if a.no_ablation else None)
     print(f"report: {report}")
     return 0
 
@@ -74,12 +85,15 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", type=Path, help="write the figure (PNG) here")
     r.add_argument("--video", type=Path, help="write an MP4/GIF of the run here")
     r.set_defaults(func=cmd_run)
-    rep = sub.add_parser("reproduce", help="run every preset and write report.md with figures")
+    rep = sub.add_parser("reproduce", help="run every preset under both profiles over seeds; write report.md with figures")
     rep.add_argument("--out", default="report", help="output directory (default: report)")
     rep.add_argument("--only", default=None, metavar="PATTERN", help="glob on preset names, e.g. 'ch3_*'")
-    rep.add_argument("--quick", action="store_true", help="stop each run once its expectations are decided")
+    rep.add_argument("--quick", action="store_true", help="5 seeds and no ablation (default: 20 seeds, ablation)")
     rep.add_argument("--seeds", type=int, default=None, metavar="K",
-                     help="also rerun each preset with seeds 0..K-1 and report per claim how many pass")
+                     help="seeds 0..K-1 for the presets whose runs depend on the seed (default 20; 5 with --quick)")
+    rep.add_argument("--no-ablation", action="store_true", help="skip the runs with each robust rule off")
+    rep.add_argument("--rates", type=Path, default=None, metavar="JSON",
+                     help="only write the pass-rate table (per preset, profile and claim) to this file")
     rep.set_defaults(func=cmd_reproduce)
     g = sub.add_parser("gains", help="print a controller's gains table (markdown)")
     g.add_argument("controller", help="single | shape | collinear | cooperative | adaptive | sensor_network")

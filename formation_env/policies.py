@@ -16,9 +16,14 @@ import numpy as np
 class AVFPolicy:
     """``AVFPolicy(env)`` for a :class:`FormationEnv` (or a wrapper of it),
     :class:`FormationVectorEnv`, ``FormationSB3VecEnv``, :class:`FormationParallelEnv`
-    or its AEC form. Call it with an observation, or use ``predict`` as in SB3."""
+    or its AEC form. Call it with an observation, or use ``predict`` as in SB3.
 
-    def __init__(self, env: Any) -> None:
+    The policy runs the analytic controller of the environment itself, whose profile
+    is set when the environment is made (``profile="dissertation"`` or ``"robust"``).
+    ``profile=`` here states which one the evaluation means and is checked against the
+    environment's, so that a comparison never runs against the other controller."""
+
+    def __init__(self, env: Any, profile: str | None = None) -> None:
         from formation_env.envs.formation_env import FormationEnv
         from formation_env.envs.parallel_env import FormationParallelEnv
         from formation_env.envs.vector_env import FormationVectorEnv
@@ -39,6 +44,15 @@ class AVFPolicy:
         else:
             raise TypeError(f"AVFPolicy: {type(env).__name__} is not a formation_env environment")
         self.action_mode: str = base.action_mode if hasattr(base, "action_mode") else base._kwargs["action_mode"]
+        #: The profile of the controller this policy runs.
+        self.profile: str = self._native.profile
+        if profile is not None and profile != self.profile:
+            if profile not in ("dissertation", "robust"):
+                raise ValueError(f"profile = {profile!r}: must be 'dissertation' or 'robust'")
+            raise ValueError(
+                f"AVFPolicy(profile={profile!r}): this environment runs the {self.profile!r} controller; "
+                f"make the environment with profile={profile!r} (e.g. gym.make(..., profile={profile!r}))"
+            )
         shape = tuple(self._native.action_shape)
         self._zeros = np.zeros((shape[1],) if self._kind == "agents" else shape, np.float32)
 

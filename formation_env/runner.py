@@ -47,11 +47,12 @@ class RunResult:
         path.write_text(json.dumps(self.summary(), indent=2) + "\n", encoding="utf-8")
         return path
 
-    def write_plot(self, path: str | Path) -> Path:
+    def write_plot(self, path: str | Path, title_extra: str | None = None) -> Path:
         from formation_env.figures import save_figure
 
         snapshots, xlim, ylim = self.scenario.figure
-        title = f"{self.scenario.name} (seed {self.seed}, {self.duration:g} s)"
+        extra = f", {title_extra}" if title_extra else f", {self.scenario.profile} profile"
+        title = f"{self.scenario.name} (seed {self.seed}, {self.duration:g} s{extra})"
         cfg = json.loads(self.scenario.to_json())
         return save_figure(path, self.trajectory, self.obstacles, title, snapshots=snapshots, xlim=xlim, ylim=ylim,
                            collision_distance=2.0 * cfg["robots"]["radius"])

@@ -91,6 +91,9 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``scenario``: a family (``"shape"``, ``"collinear"``, ``"u_trap"``,
       ``"cooperative"``, ``"adaptive"``, ``"sensor_network"``), a preset name, a TOML
       path, or a :class:`formation_env.Scenario`; ``overrides`` set preset fields.
+    - ``profile``: the analytic controller the residual and gains modes build on,
+      ``"dissertation"`` (the laws as printed, default) or ``"robust"`` (plus the
+      engineered rules); ``rules`` switches single rules (``{"give_way": False}``).
     - ``robots`` (families), ``split``: ``"train"`` or ``"eval"`` (disjoint episodes).
     - ``neighbours`` k, ``obstacles`` m, ``sensing_radius``, ``obstacle_radius``,
       ``position_scale``, ``include_avf``: the observation.
@@ -121,6 +124,8 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
                             render_size=render_size, trail_length=trail_length, **options)
         spec = S.task_spec(scenario, action_mode, trail_length=trail_length if render_mode else 0, **options)
         self._task = Task(spec)
+        #: The analytic controller's profile: ``"dissertation"`` or ``"robust"``.
+        self.profile: str = spec.profile
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.action_mode = action_mode

@@ -41,9 +41,15 @@ def task_spec(
     max_steps: int | None = None,
     per_robot_gains: bool = False,
     trail_length: int = 0,
+    profile: str | None = None,
+    rules: Mapping[str, bool] | None = None,
 ) -> TaskSpec:
     """The native task settings; ``scenario`` is a family name, preset name, path or
-    :class:`Scenario`. Errors name the argument and its allowed values."""
+    :class:`Scenario`. ``profile`` (``"dissertation"``, the default, or ``"robust"``) and
+    ``rules`` (rule name → on) choose the analytic controller the residual and gains
+    modes build on and ``AVFPolicy`` runs; for a scenario file they override its
+    ``options.profile`` and ``[options.rules]``. Errors name the argument and its
+    allowed values."""
     if action_mode not in ACTION_MODES:
         raise ValueError(f"action_mode = {action_mode!r}: must be one of {', '.join(map(repr, ACTION_MODES))}")
     for name, value in (("neighbours", neighbours), ("obstacles", obstacles), ("trail_length", trail_length)):
@@ -67,6 +73,8 @@ def task_spec(
         max_steps=None if max_steps is None else int(max_steps),
         terminate_on_success=terminate_on_success,
         trail_len=int(trail_length),
+        profile=profile,
+        rules=dict(rules) if rules is not None else None,
     )
     if isinstance(scenario, str) and scenario in families():
         if overrides:

@@ -53,6 +53,8 @@ class FormationVectorEnv(VectorEnv):
         spec = S.task_spec(scenario, action_mode, max_steps=max_episode_steps,
                            trail_length=trail_length if render_mode else 0, **options)
         self._batch = Batch(spec, int(num_envs))
+        #: The analytic controller's profile: ``"dissertation"`` or ``"robust"``.
+        self.profile: str = spec.profile
         self.num_envs = int(num_envs)
         self.autoreset_mode = mode
         self.copy = copy

@@ -258,7 +258,7 @@ mod tests {
 
     fn shape_family(robots: usize, max_steps: Option<u64>) -> TaskConfig {
         TaskConfig {
-            source: Source::Family { family: Family::Shape, robots, split: Split::Train },
+            source: Source::Family { family: Family::Shape, robots, split: Split::Train, profile: Default::default(), rules: Default::default() },
             action: ActionConfig::default(),
             obs: ObsConfig::default(),
             reward: RewardConfig::default(),

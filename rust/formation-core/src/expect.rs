@@ -76,6 +76,7 @@ pub fn unit(e: &ExpectConfig) -> Unit {
         | Q::Collisions
         | Q::Penetrations
         | Q::NodeAssignment
+        | Q::Reached
         | Q::LinkComponents => Unit::Count,
         _ => Unit::Metres,
     }
@@ -305,6 +306,7 @@ fn quantity(e: &ExpectConfig, w: &World, d: &Diagnostics, m: &Metrics) -> f64 {
         Quantity::MinRobotDistance => pair_distances(e, w).fold(f64::NAN, f64::min),
         Quantity::MaxRobotDistance => pair_distances(e, w).fold(f64::NAN, f64::max),
         Quantity::LinkComponents => link_components(w, d),
+        Quantity::Reached => f64::from(u8::from(d.reached)),
         Quantity::MinObstacleClearance => (0..w.n_robots())
             .filter(|&i| alive(i))
             .flat_map(|i| w.spec.obstacles.iter().map(move |o| (i, o)))

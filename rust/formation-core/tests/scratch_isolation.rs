@@ -10,7 +10,7 @@ use formation_core::task::{ActionConfig, ActionMode, Source, Task, TaskConfig};
 
 fn task(family: Family, robots: usize, mode: ActionMode, seed: u64) -> Task {
     let cfg = TaskConfig {
-        source: Source::Family { family, robots, split: Split::Train },
+        source: Source::Family { family, robots, split: Split::Train, profile: Default::default(), rules: Default::default() },
         action: ActionConfig { mode, per_robot_gains: mode == ActionMode::Gains, ..ActionConfig::default() },
         obs: ObsConfig { include_avf: true, ..ObsConfig::default() },
         reward: RewardConfig::default(),

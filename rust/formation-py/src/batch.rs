@@ -165,6 +165,11 @@ impl PyBatch {
     fn n_robots(&self) -> usize {
         self.batch.tasks[0].n_robots()
     }
+    /// The analytic controller's profile, `"dissertation"` or `"robust"`.
+    #[getter]
+    fn profile(&self) -> &'static str {
+        self.batch.tasks[0].sim.config.options.profile.name()
+    }
     #[getter]
     fn obs_dim(&self) -> usize {
         self.batch.tasks[0].obs_dim()

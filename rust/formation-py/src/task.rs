@@ -189,6 +189,11 @@ impl PyTask {
     fn n_robots(&self) -> usize {
         self.task.n_robots()
     }
+    /// The analytic controller's profile, `"dissertation"` or `"robust"`.
+    #[getter]
+    fn profile(&self) -> &'static str {
+        self.task.sim.config.options.profile.name()
+    }
     #[getter]
     fn n_targets(&self) -> usize {
         self.task.n_targets()

@@ -8,6 +8,7 @@ use formation_core::CoreError;
 use formation_core::observe::ObsConfig;
 use formation_core::reward::{RewardConfig, TERM_NAMES};
 use formation_core::scenario::random::{Family, Split};
+use formation_core::scenario::{Profile, Rules, RulesConfig};
 use formation_core::task::{ActionConfig, ActionMode, Source, TaskConfig};
 
 use crate::error::{guard, to_py};
@@ -30,7 +31,7 @@ impl PyTaskSpec {
         scenario = None, family = None, robots = None, split = "train", action_mode = "acceleration",
         residual_scale = 0.5, gain_range = 4.0, per_robot_gains = false, neighbours = 6, obstacles = 4,
         sensing_radius = 150.0, obstacle_radius = 60.0, position_scale = 100.0, include_avf = false,
-        reward = None, max_steps = None, terminate_on_success = None, trail_len = 0
+        reward = None, max_steps = None, terminate_on_success = None, trail_len = 0, profile = None, rules = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -52,8 +53,26 @@ impl PyTaskSpec {
         max_steps: Option<u64>,
         terminate_on_success: Option<bool>,
         trail_len: usize,
+        profile: Option<&str>,
+        rules: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         guard(|| {
+            let profile = match profile {
+                None => None,
+                Some(name) => Some(Profile::ALL.into_iter().find(|p| p.name() == name).ok_or_else(|| {
+                    to_py(CoreError::bad_value("profile", format!("{name:?}"), "must be \"dissertation\" or \"robust\""))
+                })?),
+            };
+            let mut rule_set = RulesConfig::default();
+            if let Some(d) = rules {
+                for (k, v) in d.iter() {
+                    let name: String = k.extract().map_err(|_| to_py(CoreError::config("rules", "keys must be rule names")))?;
+                    let on: bool = v.extract().map_err(|_| to_py(CoreError::config(format!("rules[{name:?}]"), "must be True or False")))?;
+                    if !rule_set.set(&name, on) {
+                        return Err(to_py(CoreError::bad_value(format!("rules[{name:?}]"), format!("{name:?}"), format!("not a rule; the rules are {}", Rules::NAMES.join(", ")))));
+                    }
+                }
+            }
             let split = match split {
                 "train" => Split::Train,
                 "eval" => Split::Eval,
@@ -64,7 +83,14 @@ impl PyTaskSpec {
                     if robots.is_some() {
                         return Err(to_py(CoreError::config("robots", "only for a randomized family; set [robots] in the scenario instead")));
                     }
-                    Source::Fixed(Box::new(s.cfg))
+                    let mut cfg = s.cfg;
+                    if let Some(p) = profile {
+                        cfg.options.profile = p;
+                    }
+                    if rules.is_some() {
+                        cfg.options.rules = rule_set;
+                    }
+                    Source::Fixed(Box::new(cfg))
                 }
                 (None, Some(name)) => {
                     let family = Family::from_name(name)
@@ -73,7 +99,7 @@ impl PyTaskSpec {
                     if robots == 0 {
                         return Err(to_py(CoreError::bad_value("robots", 0, "must be >= 1")));
                     }
-                    Source::Family { family, robots, split }
+                    Source::Family { family, robots, split, profile: profile.unwrap_or_default(), rules: rule_set }
                 }
                 _ => return Err(to_py(CoreError::config("scenario", "give exactly one of a scenario or a family"))),
             };
@@ -97,6 +123,14 @@ impl PyTaskSpec {
     #[getter]
     fn action_mode(&self) -> &'static str {
         self.cfg.action.mode.name()
+    }
+    /// The controller profile the task's scenarios run.
+    #[getter]
+    fn profile(&self) -> &'static str {
+        match &self.cfg.source {
+            Source::Family { profile, .. } => profile.name(),
+            Source::Fixed(c) => c.options.profile.name(),
+        }
     }
     #[getter]
     fn family(&self) -> Option<&'static str> {

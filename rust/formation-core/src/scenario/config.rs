@@ -212,6 +212,9 @@ pub enum Quantity {
     /// A fingerprint of the node each robot holds or heads for: only its `changes` and
     /// `first_change` mean something (node re-assignments, e.g. swaps).
     NodeAssignment,
+    /// 1 while the controller's success criterion holds (the target reached or encircled
+    /// within `options.reach_tolerance`), else 0.
+    Reached,
     /// Connected parts of the link graph (the diagnostics' neighbour sets) over the alive
     /// robots: 1 when every robot is linked to the others, directly or through others.
     LinkComponents,
@@ -655,6 +658,14 @@ macro_rules! rules {
             pub fn resolve(&self, profile: Profile) -> Rules {
                 let base = Rules::all(profile == Profile::Robust);
                 Rules { $($name: self.$name.unwrap_or(base.$name),)+ }
+            }
+
+            /// Sets the rule called `name` regardless of the profile; false if there is none.
+            pub fn set(&mut self, name: &str, on: bool) -> bool {
+                match name {
+                    $(stringify!($name) => { self.$name = Some(on); true })+
+                    _ => false,
+                }
             }
         }
     };

@@ -22,14 +22,24 @@ use crate::error::{CoreError, Result};
 use crate::math::{Vec2, clamp_norm};
 use crate::observe::{MAX_SLOTS, ObsConfig, Observer, global_state};
 use crate::reward::{RewardConfig, Rewards};
-use crate::scenario::ScenarioConfig;
+use crate::scenario::{Profile, RulesConfig, ScenarioConfig};
 use crate::scenario::random::{Family, Split};
 use crate::sim::{Action, Sim};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Source {
     Fixed(Box<ScenarioConfig>),
-    Family { family: Family, robots: usize, split: Split },
+    /// A randomized family; every episode's scenario runs the controller profile and
+    /// rules of `options` (`options.profile`, `[options.rules]`).
+    Family {
+        family: Family,
+        robots: usize,
+        split: Split,
+        #[serde(default)]
+        profile: Profile,
+        #[serde(default)]
+        rules: RulesConfig,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -88,7 +98,12 @@ thread_local! {
 fn scenario_of(source: &Source, seed: u64) -> Result<ScenarioConfig> {
     match source {
         Source::Fixed(c) => Ok((**c).clone()),
-        Source::Family { family, robots, split } => family.generate(seed, *split, *robots),
+        Source::Family { family, robots, split, profile, rules } => {
+            let mut c = family.generate(seed, *split, *robots)?;
+            c.options.profile = *profile;
+            c.options.rules = *rules;
+            Ok(c)
+        }
     }
 }
 
