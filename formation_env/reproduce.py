@@ -290,23 +290,27 @@ def ablation_table(exps: Sequence[Experiment], ablation: Mapping[tuple[str, str]
     lines = [
         "## What each robust rule buys",
         "",
-        "Each row runs the robust profile with that one rule off, on every experiment and seed, and",
-        "lists the claims whose pass rate falls (robust → without the rule).",
+        "Each row runs the robust profile with that one rule off, on every experiment and seed: the",
+        "claims whose pass rate falls without the rule (what it buys) and those whose rate rises (what",
+        "it costs), as seeds passing with the robust profile → without the rule.",
         "",
-        "| rule | claims that fall without it |",
-        "|---|---|",
+        "| rule | claims that fall without it | claims that rise without it |",
+        "|---|---|---|",
     ]
     for rule in rules:
-        falls = []
+        falls, rises = [], []
         for e in exps:
             robust = e.profiles.get("robust")
             r = ablation.get((e.name, f"robust-{rule}"))
             if robust is None or r is None:
                 continue
             for a, b in zip(robust.claims, r.claims):
+                cell = f"{e.name}: *{_cell(a.outcome['claim'])}* {sum(a.passed)}→{sum(b.passed)}/{len(b.passed)}"
                 if b.rate < a.rate:
-                    falls.append(f"{e.name}: *{_cell(a.outcome['claim'])}* {sum(a.passed)}→{sum(b.passed)}/{len(b.passed)}")
-        lines.append(f"| `{rule}` | " + ("; ".join(falls) if falls else "none") + " |")
+                    falls.append(cell)
+                elif b.rate > a.rate:
+                    rises.append(cell)
+        lines.append(f"| `{rule}` | " + ("; ".join(falls) or "none") + " | " + ("; ".join(rises) or "none") + " |")
     return lines + [""]
 
 

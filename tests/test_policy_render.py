@@ -48,15 +48,32 @@ def test_acceleration_policy_reproduces_the_analytic_run(family: str) -> None:
         np.testing.assert_allclose(env.task.positions, ref[k], atol=2e-3, err_msg=f"step {k}")
 
 
-def test_avf_policy_reaches_the_target_in_the_u_trap() -> None:
-    env = fe.FormationEnv("u_trap", "residual")
+def test_avf_policy_reaches_the_target_in_the_u_trap_under_the_robust_profile() -> None:
+    env = fe.FormationEnv("u_trap", "residual", profile="robust")
     obs, _ = env.reset(seed=0)
-    policy = fe.AVFPolicy(env)
+    policy = fe.AVFPolicy(env, profile="robust")
+    assert policy.profile == env.profile == "robust"
     for _ in range(env.task.max_steps):
         obs, reward, terminated, truncated, info = env.step(policy(obs))
         if terminated or truncated:
             break
     assert terminated and info["is_success"]
+
+
+def test_avf_policy_names_the_profile_it_runs() -> None:
+    env = fe.FormationEnv("u_trap", "residual")
+    assert env.profile == "dissertation", "the dissertation's controller is the default"
+    assert fe.AVFPolicy(env).profile == "dissertation"
+    with pytest.raises(ValueError, match="runs the 'dissertation' controller; make the environment with profile='robust'"):
+        fe.AVFPolicy(env, profile="robust")
+    with pytest.raises(ValueError, match="profile = 'fast': must be 'dissertation' or 'robust'"):
+        fe.AVFPolicy(env, profile="fast")
+    with pytest.raises(ValueError, match='profile = "fast": must be "dissertation" or "robust"'):
+        fe.FormationEnv("u_trap", "residual", profile="fast")
+    with pytest.raises(ValueError, match="not a rule; the rules are escape_traps"):
+        fe.FormationEnv("shape", rules={"no_such_rule": True})
+    v = fe.FormationVectorEnv(2, "u_trap", "residual", profile="robust")
+    assert v.profile == "robust" and fe.AVFPolicy(v, profile="robust").profile == "robust"
 
 
 def test_avf_policy_rejects_other_envs() -> None:

@@ -90,22 +90,31 @@ fn lines_row_and_centred() {
 fn circle_radius_equal_arcs_and_leader_first() {
     let (p_t, n) = (vec2(300.0, 200.0), 9);
     let floor = circle_min_radius(45.0, n);
-    for d_lt in [60.0, 80.0] {
-        let p_l = p_t + vec2(-d_lt, 0.0);
-        let radius = d_lt.max(floor);
-        let q = nodes(NodeShape::Circle { radius, through_leader: false }, n, p_l, p_t);
-        assert!((q[0] - p_l).norm() < 1e-9, "node 1 is the leader");
-        // Round the target; at the floor (d_lt = 60 < 65.8) the ring through the leader
-        // is centred beyond the target on the leader's bearing, the target inside it.
-        let centre = if d_lt >= floor { p_t } else { p_l + vec2(radius, 0.0) };
-        for j in 0..n {
-            assert!(((q[j] - centre).norm() - radius).abs() < 1e-9, "d_lt {d_lt}: node {j} on the ring");
-            let k = (j + 1) % n;
-            let arc = wrap_angle(angle_of(q[k] - centre) - angle_of(q[j] - centre));
-            assert!((arc - TAU / n as f64).abs() < 1e-9, "equal arcs");
-            assert!((q[k] - q[j]).norm() >= 45.0 - 1e-9, "neighbours at least r_r apart");
+    for through_leader in [false, true] {
+        for d_lt in [60.0, 80.0] {
+            let p_l = p_t + vec2(-d_lt, 0.0);
+            let radius = d_lt.max(floor);
+            let shape = NodeShape::Circle { radius, through_leader };
+            let q = nodes(shape, n, p_l, p_t);
+            // Round the target as printed, node 1 on the leader's bearing (on the leader once
+            // d_lt is above the floor); at the floor (d_lt = 60 < 65.8) the ring through the
+            // leader (`rules.ring_through_leader`) is centred beyond the target, node 1 on it.
+            let on_leader = through_leader || d_lt >= floor;
+            let centre = if through_leader && d_lt < floor { p_l + vec2(radius, 0.0) } else { p_t };
+            if on_leader {
+                assert!((q[0] - p_l).norm() < 1e-9, "node 1 is the leader");
+            } else {
+                assert!((q[0] - (p_t + vec2(-radius, 0.0))).norm() < 1e-9, "node 1 on the leader's bearing at the floor");
+            }
+            for j in 0..n {
+                assert!(((q[j] - centre).norm() - radius).abs() < 1e-9, "d_lt {d_lt}: node {j} on the ring");
+                let k = (j + 1) % n;
+                let arc = wrap_angle(angle_of(q[k] - centre) - angle_of(q[j] - centre));
+                assert!((arc - TAU / n as f64).abs() < 1e-9, "equal arcs");
+                assert!((q[k] - q[j]).norm() >= 45.0 - 1e-9, "neighbours at least r_r apart");
+            }
+            assert_eq!(chain(shape, n, n - 1), n - 1);
         }
-        assert_eq!(chain(NodeShape::Circle { radius, through_leader: false }, n, n - 1), n - 1);
     }
     // r_τ^min = r_r / (2 sin(π/N)): neighbouring nodes exactly r_r apart.
     let r = circle_min_radius(45.0, 9);

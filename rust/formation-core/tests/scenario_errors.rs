@@ -168,3 +168,30 @@ fn huge_coordinates_and_velocities_are_rejected() {
     assert!(e.contains("robots.positions[0]") && e.contains("1e12"), "{e}");
     assert!(parse(&replace("start = [100.0, 0.0]", "start = [1e12, 0.0]")).is_ok());
 }
+
+/// The profile and its rules: the dissertation's controller by default, every rule on
+/// under `robust`, one rule switched on its own, unknown names and the replaced
+/// `literal_*` switches rejected with the key, the replacement and the line.
+#[test]
+fn profiles_rules_and_replaced_switches() {
+    use formation_core::scenario::{Profile, Rules};
+    let c = parse(BASE).unwrap();
+    assert_eq!(c.options.profile, Profile::Dissertation);
+    assert_eq!(c.options.rules(), Rules::all(false));
+    let robust = parse(&format!("{BASE}[options]\nprofile = \"robust\"\n")).unwrap();
+    assert_eq!(robust.options.rules(), Rules::all(true));
+    let one = parse(&format!("{BASE}[options]\nprofile = \"robust\"\n[options.rules]\ngive_way = false\n")).unwrap().options.rules();
+    assert!(!one.give_way && one.escape_traps && one.gabriel_links);
+    let on_its_own = parse(&format!("{BASE}[options.rules]\nescape_traps = true\n")).unwrap().options.rules();
+    assert!(on_its_own.escape_traps && !on_its_own.give_way);
+    let e = err(&format!("{BASE}[options]\nprofile = \"fast\"\n"));
+    assert!(e.contains("options.profile") && e.contains("dissertation") && e.contains("robust"), "{e}");
+    let e = err(&format!("{BASE}[options.rules]\ngive_way_now = true\n"));
+    assert!(e.contains("give_way_now") && e.contains("escape_traps"), "{e}");
+    for (key, hint) in [("literal_push", "rules.give_way"), ("literal_links", "rules.gabriel_links"), ("trap_stall", "rules.end_stalled_escapes")] {
+        let e = err(&format!("{BASE}[options]\n{key} = true\n"));
+        assert!(e.contains(&format!("options.{key}")) && e.contains("replaced") && e.contains(hint) && e.contains("line 14"), "{key}: {e}");
+    }
+    let set = apply_overrides(BASE, &[("options.rules.give_way".into(), "true".into())]).unwrap();
+    assert!(parse(&set).unwrap().options.rules().give_way);
+}

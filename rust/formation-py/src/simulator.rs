@@ -367,4 +367,3 @@ fn trajectory_dict<'py>(py: Python<'py>, tr: &Trajectory) -> PyResult<Bound<'py,
     d.set_item("r_alpha", arr1(py, &tr.r_alpha))?;
     Ok(d)
 }
-

@@ -59,9 +59,12 @@ impl PyTaskSpec {
         guard(|| {
             let profile = match profile {
                 None => None,
-                Some(name) => Some(Profile::ALL.into_iter().find(|p| p.name() == name).ok_or_else(|| {
-                    to_py(CoreError::bad_value("profile", format!("{name:?}"), "must be \"dissertation\" or \"robust\""))
-                })?),
+                Some(name) => Some(
+                    Profile::ALL
+                        .into_iter()
+                        .find(|p| p.name() == name)
+                        .ok_or_else(|| to_py(CoreError::bad_value("profile", format!("{name:?}"), "must be \"dissertation\" or \"robust\"")))?,
+                ),
             };
             let mut rule_set = RulesConfig::default();
             if let Some(d) = rules {
@@ -69,7 +72,11 @@ impl PyTaskSpec {
                     let name: String = k.extract().map_err(|_| to_py(CoreError::config("rules", "keys must be rule names")))?;
                     let on: bool = v.extract().map_err(|_| to_py(CoreError::config(format!("rules[{name:?}]"), "must be True or False")))?;
                     if !rule_set.set(&name, on) {
-                        return Err(to_py(CoreError::bad_value(format!("rules[{name:?}]"), format!("{name:?}"), format!("not a rule; the rules are {}", Rules::NAMES.join(", ")))));
+                        return Err(to_py(CoreError::bad_value(
+                            format!("rules[{name:?}]"),
+                            format!("{name:?}"),
+                            format!("not a rule; the rules are {}", Rules::NAMES.join(", ")),
+                        )));
                     }
                 }
             }

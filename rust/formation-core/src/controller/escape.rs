@@ -38,7 +38,14 @@ pub struct TrapParams {
 impl TrapParams {
     pub fn from_options(o: &OptionsConfig) -> Self {
         let r = o.rules();
-        Self { escape: r.escape_traps, speed: o.trap_speed, progress: o.trap_progress, window: o.trap_window, goal_tolerance: o.reach_tolerance, stall: r.end_stalled_escapes }
+        Self {
+            escape: r.escape_traps,
+            speed: o.trap_speed,
+            progress: o.trap_progress,
+            window: o.trap_window,
+            goal_tolerance: o.reach_tolerance,
+            stall: r.end_stalled_escapes,
+        }
     }
 }
 

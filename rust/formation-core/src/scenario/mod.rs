@@ -24,8 +24,8 @@ pub fn parse(text: &str) -> Result<ScenarioConfig> {
         };
         let msg = e.message().trim().to_string();
         if let Some((key, hint)) = REPLACED_OPTIONS.iter().find(|(k, _)| msg.starts_with(&format!("unknown field `{k}`"))) {
-            let message = format!("replaced by the controller profile and its rules: {hint}");
-            return CoreError::Config { path: format!("options.{key}"), value: None, line, message };
+            let (path, message) = (format!("options.{key}"), format!("replaced by the controller profile and its rules: {hint}"));
+            return CoreError::Config { line: loc.line_of(&path).or(line), path, value: None, message };
         }
         match path {
             Some(p) if !p.is_empty() => CoreError::Config { path: p, value: None, line, message: msg },

@@ -22,8 +22,8 @@ use crate::error::{CoreError, Result};
 use crate::math::{Vec2, clamp_norm};
 use crate::observe::{MAX_SLOTS, ObsConfig, Observer, global_state};
 use crate::reward::{RewardConfig, Rewards};
-use crate::scenario::{Profile, RulesConfig, ScenarioConfig};
 use crate::scenario::random::{Family, Split};
+use crate::scenario::{Profile, RulesConfig, ScenarioConfig};
 use crate::sim::{Action, Sim};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
