@@ -55,7 +55,7 @@ class AnalyticPolicy(EvalPolicy):
     def decide(self, env: Any, obs: Any) -> Any:
         pol = self._policies.get(id(env))
         if pol is None:
-            pol = self._policies[id(env)] = fe.AVFPolicy(env)
+            pol = self._policies[id(env)] = fe.AVFPolicy(env, profile=self.env_kwargs.get("profile", "dissertation"))
         return pol(obs)
 
 

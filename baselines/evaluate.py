@@ -39,6 +39,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--robots", type=int, default=None)
     p.add_argument("--analytic-mode", default="residual", choices=["acceleration", "residual", "gains"],
                    help="action mode the analytic policy acts through (residual/gains: exactly the dissertation controller)")
+    p.add_argument("--profile", default=None, choices=["dissertation", "robust"],
+                   help="the analytic controller's profile (default: the one the models were trained with; dissertation without models)")
     p.add_argument("--out", default="out/eval")
     p.add_argument("--no-plot", action="store_true")
     return p.parse_args(argv)
@@ -74,9 +76,10 @@ def summarize(rows: list[dict[str, Any]], names: Sequence[str]) -> tuple[dict[st
     return means, diffs
 
 
-def markdown(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], n_seeds: int, family: str) -> str:
+def markdown(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], n_seeds: int, family: str,
+             profile: str = "dissertation") -> str:
     heads = [t for t, _ in METRICS.values()]
-    lines = [f"Family `{family}`, {n_seeds} held-out seeds (eval split), mean [95% percentile-bootstrap CI, 10,000 resamples]. "
+    lines = [f"Family `{family}`, analytic controller: the `{profile}` profile, {n_seeds} held-out seeds (eval split), mean [95% percentile-bootstrap CI, 10,000 resamples]. "
              "Time to target: over the policy's successful episodes only; collisions: robot–robot and obstacle onsets; "
              "formation error (time mean) and control effort (∫Σ|u|² dt) up to the episode's end, which is the target where reached.",
              "", "| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
@@ -136,7 +139,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             raise SystemExit(f"{p.name}: trained on {p.env_kwargs['scenario']!r}, not --family {args.family!r}")
     # The episode depends on the family, seed and robot count only (checked by fingerprint).
     options: dict[str, Any] = {} if robots == {None} else {"robots": robots.pop()}
-    policies: list[EvalPolicy] = [AnalyticPolicy(args.family, args.analytic_mode, **options), *learned]
+    trained = {p.env_kwargs.get("profile", "dissertation") for p in learned}
+    if len(trained) > 1:
+        raise SystemExit(f"the models were trained over different controller profiles {sorted(trained)}")
+    profile = args.profile or (trained.pop() if trained else "dissertation")
+    for p in learned:
+        if p.env_kwargs.get("profile", "dissertation") != profile:
+            raise SystemExit(f"{p.name}: trained over the {p.env_kwargs.get('profile', 'dissertation')!r} controller, not --profile {profile!r}")
+    policies: list[EvalPolicy] = [AnalyticPolicy(args.family, args.analytic_mode, profile=profile, **options), *learned]
     names = [p.name for p in policies]
     if len(set(names)) != len(names):
         raise SystemExit(f"policy names must differ: {names}")
@@ -147,7 +157,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     means, diffs = summarize(rows, names)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    table = markdown(means, diffs, len(seeds), args.family)
+    table = markdown(means, diffs, len(seeds), args.family, profile)
     (out / "results.md").write_text(table)
     write_csv(rows, out / "episodes.csv")
     if not args.no_plot:

@@ -54,13 +54,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--net", type=int, nargs="+", default=[64, 64], help="hidden layer sizes")
     p.add_argument("--max-minutes", type=float, default=None, help="stop (and save) after this wall time")
     p.add_argument("--threads", type=int, default=1, help="torch threads (the machine is shared)")
+    p.add_argument("--profile", default="dissertation", choices=["dissertation", "robust"],
+                   help="the analytic controller the residual and gains modes build on")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (CI logs)")
     p.add_argument("--tensorboard", action=argparse.BooleanOptionalAction, default=True)
     return p.parse_args(argv)
 
 
 def make_venv(args: argparse.Namespace) -> tuple[VecEnv, dict[str, Any]]:
-    env_kwargs: dict[str, Any] = {"scenario": args.family, "action_mode": args.mode, "split": "train"}
+    env_kwargs: dict[str, Any] = {"scenario": args.family, "action_mode": args.mode, "split": "train", "profile": args.profile}
     if args.robots is not None:
         env_kwargs["robots"] = args.robots
     if args.residual_scale is not None:

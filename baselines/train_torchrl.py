@@ -59,6 +59,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="out/baselines/torchrl")
     p.add_argument("--max-minutes", type=float, default=None, help="stop (and save) after this wall time")
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--profile", default="dissertation", choices=["dissertation", "robust"],
+                   help="the analytic controller the residual and gains modes build on")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--tensorboard", action=argparse.BooleanOptionalAction, default=True)
     return p.parse_args(argv)
@@ -91,7 +93,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.threads)
     out = prepare_out(args.out)
-    env_kwargs: dict[str, Any] = {"scenario": args.family, "action_mode": args.mode, "split": "train"}
+    env_kwargs: dict[str, Any] = {"scenario": args.family, "action_mode": args.mode, "split": "train", "profile": args.profile}
     if args.robots is not None:
         env_kwargs["robots"] = args.robots
     env = make_env(args, env_kwargs)

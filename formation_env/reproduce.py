@@ -374,15 +374,22 @@ def reproduce(out: Path, only: str | None = None, quick: bool = False, seeds: in
     return path
 
 
+def ablation_variants() -> list[str]:
+    """The robust profile with each rule off in turn."""
+    return [f"robust-{r}" for r, _ in rule_table()]
+
+
 def rate_table(names: Sequence[str] | None = None, seeds: int = SEEDS, progress: bool = False) -> dict[str, Any]:
-    """Per preset, per profile, the seeds run and how many pass each claim (the floors
-    `tests/test_reproduction.py` holds the presets to)."""
+    """Per preset, per profile and per ablation variant (`robust-<rule>`), the seeds run and
+    how many pass each claim: what `tests/test_reproduction.py` holds the presets to, and
+    the source of the ablation table of `docs/controller.md`."""
     names = list(names) if names is not None else preset_names()
-    rates = check_runs(names, PROFILES, seeds, progress)
+    variants = [*PROFILES, *ablation_variants()]
+    rates = check_runs(names, variants, seeds, progress)
     out: dict[str, Any] = {"seeds": seeds, "presets": {}}
     for n in names:
         out["presets"][n] = {
-            p: {"seeds": len(rates[(n, p)].seeds), "claims": [[c.outcome["claim"], sum(c.passed)] for c in rates[(n, p)].claims]}
-            for p in PROFILES
+            v: {"seeds": len(rates[(n, v)].seeds), "claims": [[c.outcome["claim"], sum(c.passed)] for c in rates[(n, v)].claims]}
+            for v in variants
         }
     return out

@@ -13,7 +13,7 @@ import pytest
 
 import formation_env as fe
 from formation_env.cli import main
-from formation_env.reproduce import PROFILES, SEEDS, rate_table
+from formation_env.reproduce import PROFILES, SEEDS, ablation_variants, rate_table
 
 RATES = Path(__file__).parent / "data" / "pass_rates.json"
 
@@ -41,7 +41,8 @@ def test_pass_rates_are_the_recorded_ones(measured: dict) -> None:
     rec = recorded()["presets"]
     changed = []
     for name, by_profile in measured["presets"].items():
-        for p in PROFILES:
+        assert sorted(by_profile) == sorted(rec[name]), f"{name}: the recorded variants"
+        for p in [*PROFILES, *ablation_variants()]:
             want, got = rec[name][p], by_profile[p]
             assert want["seeds"] == got["seeds"], f"{name} ({p}): seeds run"
             for (claim, n_want), (_, n_got) in zip(want["claims"], got["claims"], strict=True):

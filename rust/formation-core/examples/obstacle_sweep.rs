@@ -3,7 +3,8 @@
 //! 3, 4, 5 or 7 robots (or `--robots` N) spawned in an 80 m box at the origin (side
 //! 24 √N m when wider), a target 300-500 m away moving at 0.1-0.5 m/s in any
 //! direction, and across the line between them a wall, a U open towards the swarm, two
-//! walls in line with a 30-160 m gap, or a field of 4-9 circles (or nothing, `none`).
+//! walls in line with a 30-160 m gap, a field of 4-9 circles, a barrier of two 400 m
+//! walls with one passage 25-80 m wide on the line (`narrow`), or nothing (`none`).
 //! A case fails unless the controller reaches its goal within 1500 s with no collision
 //! and no obstacle contact; the summary also counts the runs of a formation that end
 //! with its formation error above `options.formation_tolerance` ("unformed"). Every
@@ -12,7 +13,7 @@
 //!
 //! ```text
 //! cargo run --release -p formation-core --example obstacle_sweep -- --controller shape
-//!     [--kind wall|u|gap|field|none] [--cases 200] [--robots N] [--profile dissertation,robust]
+//!     [--kind wall|u|gap|field|narrow|none] [--cases 200] [--robots N] [--profile dissertation,robust]
 //!     [--extra '[options.rules]\ngive_way = false'] [--print K]
 //! ```
 
@@ -26,7 +27,7 @@ fn arg(args: &[String], name: &str) -> Option<String> {
 }
 
 /// The kinds of obstacle a case can draw.
-const KINDS: [&str; 5] = ["wall", "u", "gap", "field", "none"];
+const KINDS: [&str; 6] = ["wall", "u", "gap", "field", "narrow", "none"];
 
 /// A wall table from `a` to `b`.
 fn wall(a: (f64, f64), b: (f64, f64)) -> String {
@@ -53,6 +54,12 @@ fn obstacle(r: &mut impl Rng, kind: &str, u: (f64, f64), mid: f64) -> String {
             let off = r.random_range(-0.5..0.5) * (l1 + l2) / 2.0;
             let at = |s: f64| (mx + px * (off + s), my + py * (off + s));
             format!("{}\n[[obstacles]]\n{}", wall(at(-gap / 2.0 - l1), at(-gap / 2.0)), wall(at(gap / 2.0), at(gap / 2.0 + l2)))
+        }
+        "narrow" => {
+            // A barrier no detour gets round in the run: the passage is the way through.
+            let (gap, off) = (r.random_range(25.0..80.0), r.random_range(-5.0..5.0));
+            let at = |s: f64| (mx + px * (off + s), my + py * (off + s));
+            format!("{}\n[[obstacles]]\n{}", wall(at(-gap / 2.0 - 400.0), at(-gap / 2.0)), wall(at(gap / 2.0), at(gap / 2.0 + 400.0)))
         }
         "field" => {
             // 4-9 circles of radius 5-25 m scattered over the middle of the course.

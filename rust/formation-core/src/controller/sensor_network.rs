@@ -7,12 +7,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::adaptive::{GAP_LOOK, gap_floor};
 use super::gains::RobotGains;
 use super::swarm::{Neighbourhood, centroid, first_alive, spacing_error};
 use super::{Diagnostics, GainSet, Law, Role};
 use crate::error::{CoreError, Result};
 use crate::field::attract_target::{capped_linear_unit, track};
 use crate::field::link_neighbours::{away_from, damped, link, link_repulsion};
+use crate::field::pass_gap::{Sides, through_gap};
 use crate::field::repel::repel;
 use crate::formation::energy::{Membership, MembershipInput};
 use crate::formation::groups::Groups;
@@ -70,6 +72,9 @@ pub struct SensorNetworkLaw {
     split: SplitMode,
     /// `rules.separate_groups`.
     separate_groups: bool,
+    /// `rules.pass_gaps`.
+    #[serde(default)]
+    pass_gaps: bool,
     reach_tolerance: f64,
     groups: Groups,
     member: Vec<bool>,
@@ -98,6 +103,7 @@ impl Law for SensorNetworkLaw {
         let (n, m) = (world.n_robots(), world.spec.targets.len());
         Ok(Self {
             separate_groups: cfg.options.rules().separate_groups,
+            pass_gaps: cfg.options.rules().pass_gaps,
             split: cfg.options.split,
             reach_tolerance: cfg.options.reach_tolerance,
             groups: Groups::new(n, m),
@@ -141,14 +147,24 @@ impl Law for SensorNetworkLaw {
                     link_repulsion(d, away, g.r_alpha0, g.link_repulsion, g.link_attraction)
                 };
             }
-            // Obstacle repulsion with damping (5.17).
-            for o in world.obstacles_near(p[i], g.r_beta) {
+            // Obstacle repulsion with damping (5.17); `rules.pass_gaps` at a gap's mouth.
+            let (mut f_o, mut sides) = (Vec2::zeros(), Sides::default());
+            let look = if self.pass_gaps { GAP_LOOK * g.r_beta } else { g.r_beta };
+            for o in world.obstacles_near(p[i], look) {
                 let (obs, c) = (&world.spec.obstacles[o], world.contact(o, p[i]));
                 if c.clearance <= g.r_beta {
-                    ui +=
-                        repel(c.clearance, c.normal, g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear) - (v[i] - obs.velocity) * g.obstacle_damping;
+                    f_o += repel(c.clearance, c.normal, g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear);
+                    ui -= (v[i] - obs.velocity) * g.obstacle_damping;
+                }
+                if c.clearance <= look {
+                    sides.add(c.normal, c.clearance);
                 }
             }
+            let goal = (gi >= 0 && world.targets[gi as usize].present).then(|| world.est_target_pos[gi as usize] - p[i]);
+            ui += match goal {
+                Some(d) if self.pass_gaps => through_gap(f_o, d, &sides, gap_floor(world)),
+                _ => f_o,
+            };
             if gi >= 0 && self.groups.present[gi as usize] && world.targets[gi as usize].present {
                 let k = gi as usize;
                 // (5.11): free sensors are pulled towards their virtual leader.

@@ -707,6 +707,10 @@ rules! {
     /// The other robots' shared obstacle terms (4.30) never push a robot into an obstacle
     /// it senses itself.
     shield_own_obstacle,
+    /// A robot between obstacles on opposite sides (a gap narrower than two detection
+    /// ranges) drops the part of their repulsion that holds it back from its goal
+    /// (adaptive and sensor-network laws, whose obstacle terms repel only).
+    pass_gaps,
     /// Sensors of different groups (chapter 5) only repel each other; the link's
     /// attraction acts within a group.
     separate_groups,
