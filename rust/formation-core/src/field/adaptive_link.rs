@@ -35,10 +35,11 @@ pub struct Adaptation {
 }
 
 /// (4.23): `r_αk = r_α0 − k_c · mean |f_i^o|`, the mean over all detected robot–obstacle
-/// pairs of the swarm (0 when none is detected, so r_αk = r_α0).
+/// pairs of the swarm (0 when none is detected, so r_αk = r_α0), floored at 0: a spacing
+/// cannot be negative (below r_α1 only its being below matters, (4.24)–(4.25)).
 #[inline]
 pub fn desired_spacing(r_alpha0: f64, k_c: f64, mean_repulsion: f64) -> f64 {
-    r_alpha0 - k_c * mean_repulsion
+    (r_alpha0 - k_c * mean_repulsion).max(0.0)
 }
 
 /// (4.24), (4.25), (4.28) for a given r_αk.
@@ -78,6 +79,13 @@ pub fn adaptive_link(d: f64, away: Vec2, a: &Adaptation, p: &AdaptiveParams) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn desired_spacing_shrinks_with_the_repulsion_and_never_goes_negative() {
+        assert_eq!(desired_spacing(20.0, 1.0, 0.0), 20.0);
+        assert_eq!(desired_spacing(20.0, 1.0, 5.0), 15.0);
+        assert_eq!(desired_spacing(20.0, 1.0, 500.0), 0.0, "floored at 0");
+    }
     use crate::math::vec2;
 
     const P: AdaptiveParams = AdaptiveParams { r_alpha1: 10.0, r_alpha0: 20.0, k1: 80.0, k2: 6.0, k_c: 0.1, range_factor: 1.5, k_target: 3.6 };
