@@ -43,15 +43,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="the analytic controller's profile (default: the one the models were trained with; dissertation without models)")
     p.add_argument("--out", default="out/eval")
     p.add_argument("--no-plot", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (CI logs)")
     return p.parse_args(argv)
 
 
-def evaluate(policies: Sequence[EvalPolicy], seeds: Sequence[int]) -> list[dict[str, Any]]:
+def evaluate(policies: Sequence[EvalPolicy], seeds: Sequence[int], progress: bool = False) -> list[dict[str, Any]]:
     """Every policy on every seed; raises ``PairingError`` unless each seed gave every
-    policy the same initial conditions."""
+    policy the same initial conditions. ``progress`` shows a bar over the seeds."""
+    from tqdm import tqdm
+
     envs = [p.make_env() for p in policies]
     rows: list[dict[str, Any]] = []
-    for seed in seeds:
+    for seed in tqdm(seeds, desc=f"{len(policies)} policies", unit="seed", disable=not progress):
         batch = [run_episode(p, e, seed) for p, e in zip(policies, envs)]
         prints = {r["fingerprint"] for r in batch}
         if len(prints) != 1:
@@ -152,7 +155,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         raise SystemExit(f"policy names must differ: {names}")
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     t0 = time.perf_counter()
-    rows = evaluate(policies, seeds)
+    rows = evaluate(policies, seeds, progress=not args.no_progress)
     wall = time.perf_counter() - t0
     means, diffs = summarize(rows, names)
     out = Path(args.out)

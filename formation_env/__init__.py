@@ -16,6 +16,11 @@ from formation_env.scenario import PRESET_DIR, load_scenario, preset_names, pres
 from formation_env.envs import FormationEnv, FormationParallelEnv, FormationVectorEnv, env_ids, register_envs
 from formation_env.policies import AVFPolicy
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the SB3 adapter needs the `train` extra: imported on first use below
+    from formation_env.envs.sb3_vec_env import FormationSB3VecEnv
+
 register_envs()
 
 

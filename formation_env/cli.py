@@ -4,6 +4,7 @@ reproduce the dissertation's experiments into a report."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -12,12 +13,28 @@ from formation_env._core import ScenarioError, default_gains
 from formation_env.scenario import presets
 
 
+def first_sentence(text: str, limit: int = 110) -> str:
+    """The first sentence of a description, not cut inside parentheses or after an
+    abbreviation ("Fig. 2.13"), shortened on a word boundary to `limit` characters."""
+    depth, out = 0, []
+    words = text.strip().split()
+    for k, w in enumerate(words):
+        out.append(w)
+        depth += w.count("(") - w.count(")")
+        nxt = words[k + 1] if k + 1 < len(words) else ""
+        if depth <= 0 and w.endswith(".") and not w.rstrip(".").endswith(("Fig", "Figs", "Eq", "e.g", "i.e")) and nxt[:1].isupper():
+            break
+    sentence = " ".join(out).rstrip(".")
+    if len(sentence) > limit:
+        sentence = sentence[:limit].rsplit(" ", 1)[0].rstrip(",;:") + " …"
+    return sentence
+
+
 def cmd_list(_: argparse.Namespace) -> int:
     items = presets()
     width = max((len(p.name) for p in items), default=0)
     for p in items:
-        first = p.description.strip().split(". ")[0].rstrip(".")
-        print(f"{p.name:<{width}}  {first}")
+        print(f"{p.name:<{width}}  {first_sentence(p.description)}")
     return 0
 
 
@@ -39,6 +56,10 @@ def cmd_run(a: argparse.Namespace) -> int:
         from formation_env.video import record_video
 
         print(f"video: {record_video(a.scenario, a.video, seed=a.seed, duration=a.duration, overrides=a.set)}")
+    failed = sum(not e["pass"] for e in r.expectations)
+    if a.check and failed:
+        print(f"{failed} of {len(r.expectations)} claims fail", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -80,10 +101,11 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's)")
     r.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario field, e.g. gains.k_rp_t=4 or options.rotational_field=false")
+                   help="override a scenario field, e.g. gains.target_attraction=4 or options.profile=robust")
     r.add_argument("--json", type=Path, help="write the metrics JSON here")
     r.add_argument("--plot", type=Path, help="write the figure (PNG) here")
     r.add_argument("--video", type=Path, help="write an MP4/GIF of the run here")
+    r.add_argument("--check", action="store_true", help="exit with status 1 when a claim of the scenario fails (for scripts)")
     r.set_defaults(func=cmd_run)
     rep = sub.add_parser("reproduce", help="run every preset under both profiles over seeds; write report.md with figures")
     rep.add_argument("--out", default="report", help="output directory (default: report)")
@@ -105,7 +127,13 @@ def main(argv: list[str] | None = None) -> int:
     a = parser().parse_args(argv)
     try:
         return int(a.func(a))
+    except BrokenPipeError:  # `formation-env list | head`: the reader has gone
+        sys.stdout = open(os.devnull, "w")
+        return 0
     except (ScenarioError, FileNotFoundError, ValueError) as e:
+        print(f"formation-env: error: {e}", file=sys.stderr)
+        return 2
+    except ImportError as e:  # a missing extra: one line that names it
         print(f"formation-env: error: {e}", file=sys.stderr)
         return 2
 

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Sets up .venv with every extra and runs all tests: the Rust workspace, then pytest.
+# Sets up .venv with every extra (RLlib too) and runs all tests: the Rust workspace, then pytest.
 # Extra arguments go to pytest (e.g. `scripts/test.sh -k gym`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh "dev,render,train"
+scripts/setup.sh "dev,render,train,rllib"
 . .venv/bin/activate
 # Formatting is part of the tests where the toolchain has rustfmt (rustfmt.toml).
 if cargo fmt --version >/dev/null 2>&1; then

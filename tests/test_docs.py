@@ -17,6 +17,11 @@ def test_generated_tables_are_current() -> None:
     assert r.returncode == 0, "docs/controller.md tables are stale: run scripts/docs_tables.py"
 
 
+def test_environment_tables_match_the_measured_returns() -> None:
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "env_returns.py"), "--check"], cwd=ROOT)
+    assert r.returncode == 0, "docs/environments.md returns tables differ from docs/data/env_returns.json: run scripts/env_returns.py --tables"
+
+
 def test_docs_stand_alone() -> None:
     for doc in DOCS:
         text = doc.read_text(encoding="utf-8")

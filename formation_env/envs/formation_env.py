@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from typing import Any, Mapping
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.error import ResetNeeded
 
 from formation_env._core import Scenario, StateError, Task
@@ -106,7 +108,8 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
     - v0: initial release.
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
+    metadata: dict[str, Any] = {"render_modes": S.render_modes(), "render_fps": 10}
+    _spec: EnvSpec | None = None
 
     def __init__(
         self,
@@ -120,6 +123,7 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {self.metadata['render_modes']}")
+        S.check_arguments(options, "FormationEnv", ("scenario", "action_mode", "render_mode", "render_size", "trail_length"))
         self._kwargs = dict(scenario=scenario, action_mode=action_mode, render_mode=render_mode,
                             render_size=render_size, trail_length=trail_length, **options)
         spec = S.task_spec(scenario, action_mode, trail_length=trail_length if render_mode else 0, **options)
@@ -137,6 +141,18 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
         self.metadata = {**self.metadata, "render_fps": max(1, round(1.0 / self._task.dt))}
         self._seeded = False
         self._window: Any = None
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        # A Scenario object in the kwargs is kept as its TOML text, so `spec.to_json()` works
+        # and `gym.make(spec)` rebuilds the same env.
+        if value is not None and isinstance(value.kwargs.get("scenario"), Scenario):
+            value = dataclasses.replace(value, kwargs={**value.kwargs, "scenario": S.jsonable_scenario(value.kwargs["scenario"])})
+        self._spec = value
 
     @property
     def task(self) -> Task:

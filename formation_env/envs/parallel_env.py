@@ -7,6 +7,7 @@ import os
 from typing import Any
 
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
@@ -65,7 +66,7 @@ class FormationParallelEnv(ParallelEnv):
 
     metadata: dict[str, Any] = {
         "name": "formation_v0",
-        "render_modes": ["rgb_array", "human"],
+        "render_modes": S.render_modes(),
         "render_fps": 10,
         "is_parallelizable": True,
     }
@@ -83,6 +84,10 @@ class FormationParallelEnv(ParallelEnv):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {self.metadata['render_modes']}")
+        S.check_arguments(options, "FormationParallelEnv", ("scenario", "action_mode", "max_cycles", "render_mode", "render_size", "trail_length"),
+                          ("max_steps", "per_robot_gains", "trail_length"))
+        if max_cycles is not None and (not isinstance(max_cycles, (int, np.integer)) or isinstance(max_cycles, bool) or max_cycles < 1):
+            raise ValueError(f"max_cycles = {max_cycles!r}: must be an integer >= 1 or None (the scenario's duration)")
         spec = S.task_spec(scenario, action_mode, max_steps=max_cycles, per_robot_gains=True,
                            trail_length=trail_length if render_mode else 0, **options)
         self._task = Task(spec)
@@ -148,7 +153,7 @@ class FormationParallelEnv(ParallelEnv):
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
-            raise ActionError("step() with no agents left: call reset() first")
+            raise ResetNeeded("step() before reset() or after the episode ended: call reset() first")
         if actions.keys() != self._agent_set:
             self._check_names(actions)
         # One native call: reads each agent's row (errors name the agent), steps, and

@@ -9,7 +9,11 @@ import os
 from typing import Any, Sequence
 
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+except ImportError as e:  # pragma: no cover - exercised without the extra
+    raise ImportError(f"FormationSB3VecEnv needs stable-baselines3 ({e.name} is missing): pip install 'formation-env[train]'") from e
 
 from formation_env._core import Scenario
 from formation_env.envs import spec as S

@@ -21,8 +21,39 @@ TERM_KEYS = tuple(f"reward_{t}" for t in TERMS)
 SEED_BOUND = 2**63
 
 
+def render_modes() -> list[str]:
+    """The render modes this install can serve: `"human"` shows frames in a matplotlib
+    window, so it is offered only where matplotlib (the `render` extra) is installed."""
+    import importlib.util
+
+    try:
+        found = importlib.util.find_spec("matplotlib") is not None
+    except (ImportError, ValueError):  # blocked or broken: not usable either
+        found = False
+    return ["rgb_array", "human"] if found else ["rgb_array"]
+
+
+def check_arguments(options: Mapping[str, Any], env: str, own: tuple[str, ...], taken: tuple[str, ...] = ("trail_length",)) -> None:
+    """Unknown keyword arguments are a `ValueError` naming them and every valid one:
+    the env's own (`own`) and those of `task_spec` it does not set itself (`taken`)."""
+    import inspect
+
+    valid = sorted({*own, *(p for p in inspect.signature(task_spec).parameters if p not in taken)})
+    unknown = sorted(k for k in options if k not in valid)
+    if unknown:
+        raise ValueError(f"{env}: unknown argument(s) {unknown}; the arguments are {', '.join(valid)}")
+
+
+def jsonable_scenario(scenario: Any) -> Any:
+    """A `Scenario` as the JSON-able `{"toml": ..., "source": ...}` that `load_scenario`
+    reads back (an env spec's `to_json`); anything else unchanged."""
+    if isinstance(scenario, Scenario):
+        return {"toml": scenario.text, "source": scenario.source}
+    return scenario
+
+
 def task_spec(
-    scenario: str | os.PathLike[str] | Scenario = "shape",
+    scenario: str | os.PathLike[str] | Scenario | Mapping[str, str] = "shape",
     action_mode: str = "acceleration",
     *,
     robots: int | None = None,
@@ -57,6 +88,8 @@ def task_spec(
             raise ValueError(f"{name} = {value!r}: must be an integer >= 0")
     if max_steps is not None and (not isinstance(max_steps, (int, np.integer)) or max_steps < 1):
         raise ValueError(f"max_episode_steps = {max_steps!r}: must be an integer >= 1 or None")
+    if robots is not None and (not isinstance(robots, (int, np.integer)) or isinstance(robots, bool) or robots < 1):
+        raise ValueError(f"robots = {robots!r}: must be an integer >= 1 or None (the family's default)")
     common: dict[str, Any] = dict(
         split=split,
         action_mode=action_mode,

@@ -10,11 +10,15 @@ import os
 from typing import Any
 
 import numpy as np
-import torch
 from gymnasium.utils import seeding
-from tensordict import TensorDict, TensorDictBase
-from torchrl.data import Bounded, Categorical, Composite, Unbounded
-from torchrl.envs import EnvBase
+
+try:
+    import torch
+    from tensordict import TensorDict, TensorDictBase
+    from torchrl.data import Bounded, Categorical, Composite, Unbounded
+    from torchrl.envs import EnvBase
+except ImportError as e:  # pragma: no cover - exercised without the extra
+    raise ImportError(f"FormationTorchRLEnv needs torchrl and tensordict ({e.name} is missing): pip install 'formation-env[train]'") from e
 
 from formation_env._core import OBS_LIMIT, Batch, Scenario
 from formation_env.envs import spec as S

@@ -4,10 +4,12 @@ to a ``SyncVectorEnv`` of the same envs with the same seeds, infos included."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from typing import Any
 
 import numpy as np
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -25,6 +27,18 @@ class FormationVectorEnv(VectorEnv):
     returns the internal buffers, overwritten by the next step)."""
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.SAME_STEP}
+    _spec: EnvSpec | None = None
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        # As FormationEnv: a Scenario object in the kwargs is kept as its TOML text.
+        if value is not None and isinstance(value.kwargs.get("scenario"), Scenario):
+            value = dataclasses.replace(value, kwargs={**value.kwargs, "scenario": S.jsonable_scenario(value.kwargs["scenario"])})
+        self._spec = value
 
     def __init__(
         self,
@@ -45,6 +59,8 @@ class FormationVectorEnv(VectorEnv):
             raise ValueError(f"autoreset_mode = {autoreset_mode!r}: must be AutoresetMode.SAME_STEP or AutoresetMode.DISABLED")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r}: must be None or 'rgb_array'")
+        S.check_arguments(options, "FormationVectorEnv", ("num_envs", "scenario", "action_mode", "max_episode_steps", "autoreset_mode",
+                                                          "copy", "render_mode", "render_size", "trail_length"), ("max_steps", "trail_length"))
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs = {num_envs!r}: must be an integer >= 1")
         self._kwargs = dict(num_envs=num_envs, scenario=scenario, action_mode=action_mode, max_episode_steps=max_episode_steps,

@@ -20,7 +20,7 @@ segment = { a = [200.0, -50.0], b = [200.0, 50.0] }
 fn scenario(controller: &str, pos: &[Vec2], noise: f64) -> Sim {
     let p: Vec<String> = pos.iter().map(|q| format!("[{}, {}]", q.x, q.y)).collect();
     let text = format!(
-        "name = \"degenerate\"\nduration = 10.0\ncontroller = \"{controller}\"\n[robots]\npositions = [{}]\n[[targets]]\nstart = [50.0, 50.0]\nvelocity = [0.5, 0.2]\n{OBSTACLES}\n[noise]\nposition_std = {noise}\n",
+        "name = \"degenerate\"\nduration = 10.0\ncontroller = \"{controller}\"\n[robots]\npositions = [{}]\nallow_overlap = true\n[[targets]]\nstart = [50.0, 50.0]\nvelocity = [0.5, 0.2]\n{OBSTACLES}\n[noise]\nposition_std = {noise}\n",
         p.join(", ")
     );
     Sim::from_toml(&text, Some(3)).expect("scenario")

@@ -71,6 +71,7 @@ duration = 5.0
 controller = "{controller}"
 [robots]
 positions = [{}]
+allow_overlap = true
 [[targets]]
 start = [50.0, 50.0]
 velocity = [0.5, -0.3]

@@ -24,11 +24,9 @@ impl PyScenario {
         guard(|| {
             let source = source.unwrap_or_else(|| "<string>".into());
             let prefix = |e: PyErr| -> PyErr { Python::attach(|py| ScenarioError::new_err(format!("{source}: {}", e.value(py)))) };
-            let text = match overrides {
-                Some(o) if !o.is_empty() => scenario::apply_overrides(text, &o).map_err(to_py).map_err(prefix)?,
-                _ => text.to_string(),
-            };
-            let cfg = scenario::parse(&text).map_err(to_py).map_err(prefix)?;
+            let overrides = overrides.unwrap_or_default();
+            let cfg = scenario::parse_with_overrides(text, &overrides).map_err(to_py).map_err(prefix)?;
+            let text = if overrides.is_empty() { text.to_string() } else { scenario::apply_overrides(text, &overrides).map_err(to_py).map_err(prefix)? };
             Ok(Self { cfg, text, source })
         })
     }

@@ -207,6 +207,22 @@ impl Controller {
     }
 }
 
+/// Checks a `[gains]` table against the gains of a controller kind: unknown names,
+/// non-numbers and negative values are errors naming the key (at parse time, so that
+/// `load_scenario` rejects what `Simulator` would).
+pub fn check_gains(kind: ControllerKind, table: &toml::Table) -> Result<()> {
+    let name = kind.name();
+    match kind {
+        ControllerKind::None => <none::ZeroLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+        ControllerKind::Cooperative => <cooperative::CooperativeLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+        ControllerKind::Adaptive => <adaptive::AdaptiveLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+        ControllerKind::SensorNetwork => <sensor_network::SensorNetworkLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+        ControllerKind::Single => <single::SingleLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+        ControllerKind::Shape => <shape::ShapeLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+        ControllerKind::Collinear => <collinear::CollinearLaw as Law>::Gains::from_table(table, name).map(|_| ()),
+    }
+}
+
 /// The gains table of a controller kind with its defaults (for docs and the CLI).
 pub fn default_gains(kind: ControllerKind) -> Vec<GainInfo> {
     match kind {

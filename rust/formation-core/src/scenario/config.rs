@@ -301,6 +301,10 @@ pub struct RobotsConfig {
     pub radius: f64,
     #[serde(default)]
     pub breaks: Vec<BreakConfig>,
+    /// Given start positions may put a robot inside an obstacle or two robots closer than
+    /// the collision distance (tests of degenerate states); otherwise that is an error.
+    #[serde(default)]
+    pub allow_overlap: bool,
 }
 
 fn default_max_speed() -> f64 {

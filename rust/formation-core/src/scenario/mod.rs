@@ -39,6 +39,31 @@ pub fn parse(text: &str) -> Result<ScenarioConfig> {
     Ok(cfg)
 }
 
+/// Applies `overrides` to `text` (as [`apply_overrides`]) and parses the result. An error
+/// in a field an override set names the override, not a line; any other names its line
+/// in `text` (an override can shift the lines of the text it edits).
+pub fn parse_with_overrides(text: &str, overrides: &[(String, String)]) -> Result<ScenarioConfig> {
+    if overrides.is_empty() {
+        return parse(text);
+    }
+    let edited = apply_overrides(text, overrides)?;
+    parse(&edited).map_err(|e| match e {
+        CoreError::Config { path, value, line: _, message } => {
+            let by = overrides
+                .iter()
+                .find(|(k, _)| path == *k || path.starts_with(&format!("{k}.")) || path.starts_with(&format!("{k}[")) || k.starts_with(&format!("{path}.")));
+            match by {
+                Some((k, v)) => CoreError::Config { path, value, line: None, message: format!("{message} (set by the override {k}={v})") },
+                None => {
+                    let line = Locator::new(text).line_of(&path);
+                    CoreError::Config { path, value, line, message }
+                }
+            }
+        }
+        other => other,
+    })
+}
+
 /// Adds the line of the named field to a configuration error.
 pub fn with_line(e: CoreError, loc: &Locator) -> CoreError {
     match e {
@@ -162,7 +187,7 @@ fn target(t: &TargetConfig) -> Target {
     Target { motion, appear_at: t.appear_at, disappear_at: t.disappear_at }
 }
 
-fn obstacles(o: &ObstacleConfig) -> Vec<Obstacle> {
+pub(crate) fn obstacles(o: &ObstacleConfig) -> Vec<Obstacle> {
     let p = |q: &P2| vec2(q[0], q[1]);
     let shapes: Vec<Shape> = if let Some(c) = &o.circle {
         vec![Shape::Circle { center: p(&c.center), radius: c.radius }]

@@ -129,6 +129,7 @@ fn base(f: Family, seed: u64, robots: usize) -> ScenarioConfig {
             max_accel: 20.0,
             radius: 1.0,
             breaks: Vec::new(),
+            allow_overlap: false,
         },
         targets: Vec::new(),
         obstacles: Vec::new(),

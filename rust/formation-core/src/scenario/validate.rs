@@ -64,6 +64,10 @@ pub fn validate(c: &ScenarioConfig) -> Result<()> {
     non_negative("noise.position_std", c.noise.position_std)?;
     non_negative("noise.velocity_std", c.noise.velocity_std)?;
     options(&c.options, n)?;
+    crate::controller::check_gains(c.controller, &c.gains)?;
+    if !c.robots.allow_overlap {
+        start_clear(c)?;
+    }
     for (i, f) in c.figure.snapshots.iter().enumerate() {
         non_negative(&format!("figure.snapshots[{i}]"), *f)?;
     }
@@ -365,6 +369,46 @@ fn options(o: &OptionsConfig, n: usize) -> Result<()> {
         && (k == 0 || k >= n)
     {
         return Err(CoreError::bad_value("options.split", k, format!("a sensor count must be in 1..{n} (or \"line\" / \"balanced\")")));
+    }
+    Ok(())
+}
+
+/// Given start positions: no robot inside an obstacle, no two robots closer than the
+/// collision distance (`robots.allow_overlap` lifts both, for scenarios that mean it).
+fn start_clear(c: &ScenarioConfig) -> Result<()> {
+    let Some(pos) = &c.robots.positions else { return Ok(()) };
+    let r = c.robots.radius;
+    let at = |q: &P2| vec2(q[0], q[1]);
+    for (k, o) in c.obstacles.iter().enumerate() {
+        for prim in super::obstacles(o) {
+            for (i, q) in pos.iter().enumerate() {
+                let clearance = prim.clearance(at(q), 0.0);
+                if clearance < r {
+                    return Err(CoreError::bad_value(
+                        format!("robots.positions[{i}]"),
+                        fmt_p(q),
+                        format!(
+                            "robot {i} starts inside obstacles[{k}] (clearance {clearance:.2} m, its radius {r} m); move it, or set robots.allow_overlap = true"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let d = (at(&pos[i]) - at(&pos[j])).norm();
+            if d < 2.0 * r {
+                return Err(CoreError::bad_value(
+                    format!("robots.positions[{j}]"),
+                    fmt_p(&pos[j]),
+                    format!(
+                        "robots {i} and {j} start {d:.2} m apart, closer than the collision distance 2 × robots.radius = {} m; move one, or set robots.allow_overlap = true",
+                        2.0 * r
+                    ),
+                ));
+            }
+        }
     }
     Ok(())
 }
