@@ -39,3 +39,27 @@ velocity_std = 0.1
 @pytest.fixture
 def bare_text() -> str:
     return BARE
+
+
+def same(a: object, b: object) -> bool:
+    """Exact equality of nested step outputs (dicts, tuples, lists, arrays, numbers), with
+    NaN equal to NaN: an episode statistic that is undefined (never reached) is NaN in
+    both of two identical runs."""
+    import math
+
+    import numpy as np
+
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        if a.shape != b.shape or a.dtype != b.dtype:
+            return False
+        if a.dtype == object:
+            return all(same(x, y) for x, y in zip(a.ravel(), b.ravel()))
+        return bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return type(a) is type(b) and bool(a == b)

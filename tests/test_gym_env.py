@@ -13,6 +13,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env, data_equivalence
 
 import formation_env as fe
+from conftest import same
 from formation_env.envs.spec import TERM_KEYS
 
 IDS = fe.env_ids()
@@ -76,7 +77,7 @@ def rollout(env: gym.Env, seed: int, steps: int, action_seed: int = 0) -> list:
 def test_reset_seed_determinism_over_50_steps(env_id: str) -> None:
     a = rollout(gym.make(env_id), seed=7, steps=50)
     b = rollout(gym.make(env_id), seed=7, steps=50)
-    assert data_equivalence(a, b, exact=True)
+    assert same(a, b)
     c = rollout(gym.make(env_id), seed=8, steps=50)
     assert not data_equivalence(a[0], c[0])
 
@@ -109,8 +110,8 @@ def test_pickle_continues_bit_identically() -> None:
     actions = rng.uniform(-1, 1, (50, *env.action_space.shape)).astype(np.float32)
     a = [env.step(x) for x in actions]
     b = [clone.step(x) for x in actions]
-    assert data_equivalence(a, b, exact=True)
-    assert data_equivalence(env.reset(), clone.reset(), exact=True)
+    assert same(a, b)
+    assert same(env.reset(), clone.reset())
 
 
 def test_close_twice() -> None:
@@ -142,7 +143,7 @@ def test_bad_actions_raise_clear_errors_and_leave_the_env_usable(mode: str) -> N
         env.step(np.zeros(shape, np.int64))
     with pytest.raises(fe.ActionError, match=r"got shape \(\)"):
         env.step("left")
-    assert data_equivalence(env.step(good), ref.step(good), exact=True)
+    assert same(env.step(good), ref.step(good))
 
 
 def test_float64_actions_are_accepted_like_float32() -> None:
@@ -150,7 +151,7 @@ def test_float64_actions_are_accepted_like_float32() -> None:
     a.reset(seed=1)
     b.reset(seed=1)
     x = np.array([[0.5, -0.25]])
-    assert data_equivalence(a.step(x), b.step(x.astype(np.float32)), exact=True)
+    assert same(a.step(x), b.step(x.astype(np.float32)))
 
 
 def test_bad_arguments_name_the_argument() -> None:

@@ -14,6 +14,7 @@ from gymnasium.utils.env_checker import data_equivalence
 from pettingzoo.test import api_test, max_cycles_test, parallel_api_test, parallel_seed_test, render_test, state_test
 
 import formation_env as fe
+from conftest import same
 from formation_env.envs import env, parallel_env
 
 FAMILIES = ["shape", "collinear", "u_trap", "cooperative", "adaptive", "sensor_network"]
@@ -68,7 +69,7 @@ def run(p: fe.FormationParallelEnv, seed: int, steps: int) -> list:
 def test_bit_exact_determinism_over_200_steps(family: str, mode: str) -> None:
     a = run(parallel_env(scenario=family, action_mode=mode, max_cycles=80), 5, 200)
     b = run(parallel_env(scenario=family, action_mode=mode, max_cycles=80), 5, 200)
-    assert data_equivalence(a, b, exact=True)
+    assert same(a, b)
     c = run(parallel_env(scenario=family, action_mode=mode, max_cycles=80), 6, 200)
     assert not data_equivalence(a, c)
 
@@ -126,7 +127,7 @@ def test_bad_actions_give_clear_errors() -> None:
         p.step({a: v for a, v in good.items() if a != "robot_0"})
     ref = parallel_env(scenario="shape")
     ref.reset(seed=0)
-    assert data_equivalence(p.step(good), ref.step(good), exact=True)
+    assert same(p.step(good), ref.step(good))
 
 
 def test_avf_policy_per_agent_equals_the_analytic_episode() -> None:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import formation_env as fe
+from conftest import same
 
 sb3 = pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.env_checker import check_env as sb3_check_env  # noqa: E402
@@ -37,7 +38,7 @@ def test_sb3_adapter_equals_dummy_vec_env(scenario: str, mode: str) -> None:
         for x, y in zip(i1, i2):
             assert x.keys() == y.keys()
             for k in x:
-                assert np.array_equal(x[k], y[k]), k
+                assert same(x[k], y[k]), k
         dones_seen += int(d1.sum())
     assert dones_seen >= n
 

@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import data_equivalence
 from gymnasium.vector import AutoresetMode
 
 import formation_env as fe
+from conftest import same
 
 
 def run_vec(envs: gym.vector.VectorEnv, steps: int, seed: int) -> list:
@@ -33,7 +34,9 @@ def run_vec(envs: gym.vector.VectorEnv, steps: int, seed: int) -> list:
     ],
 )
 def test_make_vec_equals_sync_over_200_steps(env_id: str, mode: str) -> None:
-    # A short time limit so that autoresets happen inside the 200 steps.
+    # A short time limit so that autoresets happen inside the 200 steps. The sync envs'
+    # limit is a TimeLimit wrapper, whose cut the single env does not see: it reports no
+    # episode statistics there (the next test compares those under the env's own limit).
     native = gym.make_vec(env_id, 3, action_mode=mode, max_episode_steps=60)
     assert isinstance(native.unwrapped, fe.FormationVectorEnv)
     sync = gym.make_vec(env_id, 3, vectorization_mode="sync", action_mode=mode, max_episode_steps=60,
@@ -41,7 +44,10 @@ def test_make_vec_equals_sync_over_200_steps(env_id: str, mode: str) -> None:
     a, b = run_vec(native, 200, seed=21), run_vec(sync, 200, seed=21)
     assert sum("final_obs" in step[4] for step in a[1:]) >= 3
     for k, (x, y) in enumerate(zip(a, b)):
-        assert data_equivalence(x, y, exact=True), f"step {k} differs"
+        if k and "final_info" in x[4]:
+            assert "episode_metrics" in x[4]["final_info"], "the native limit ends the episode in the env"
+            x[4]["final_info"].pop("episode_metrics"), x[4]["final_info"].pop("_episode_metrics")
+        assert same(x, y), f"step {k} differs"
     native.close()
     native.close()
     sync.close()
@@ -128,7 +134,7 @@ def test_bad_batched_actions_name_the_env_and_change_nothing() -> None:
     again = fe.FormationVectorEnv(3, "shape")
     again.reset(seed=1)
     a[2, 4, 1] = 0.0
-    assert data_equivalence(venv.step(a), again.step(a), exact=True)
+    assert same(venv.step(a), again.step(a))
 
 
 def test_vector_env_pickles() -> None:
@@ -136,7 +142,7 @@ def test_vector_env_pickles() -> None:
     venv.reset(seed=3)
     clone = pickle.loads(pickle.dumps(venv))
     a = np.full(venv.action_space.shape, 0.3, np.float32)
-    assert data_equivalence(venv.step(a), clone.step(a), exact=True)
+    assert same(venv.step(a), clone.step(a))
 
 
 def test_returned_observations_are_never_written_again_unless_copy_is_off() -> None:
@@ -155,3 +161,36 @@ def test_returned_observations_are_never_written_again_unless_copy_is_off() -> N
     shared.reset(seed=1)
     a, b = shared.step(zero)[0], shared.step(zero)[0]
     assert a is b or np.shares_memory(a, b)
+
+
+def test_episode_metrics_where_an_episode_ends() -> None:
+    """On the step that ends an episode every env form reports its statistics, the same
+    numbers in the vector env (final_info), the SB3 adapter, a single env and PettingZoo."""
+    from formation_env.envs import parallel_env
+
+    steps, keys = 40, {"success", "reached", "time_to_target", "length", "time", "collisions", "obstacle_contacts",
+                       "min_clearance", "min_robot_distance", "path_length", "control_effort",
+                       "final_tracking_error", "mean_formation_error"}
+    venv = fe.FormationVectorEnv(2, "cooperative", "residual", max_episode_steps=steps)
+    venv.reset(seed=5)
+    zero = np.zeros(venv.action_space.shape, np.float32)
+    for _ in range(steps):
+        _, _, _, truncated, info = venv.step(zero)
+    assert truncated.all()
+    stats = info["final_info"]["episode_metrics"]
+    assert set(k for k in stats if not k.startswith("_")) == keys and stats["length"].tolist() == [steps, steps]
+    single = fe.FormationEnv("cooperative", "residual", max_steps=steps)
+    single.reset(seed=5)
+    for _ in range(steps):
+        _, _, terminated, truncated, sinfo = single.step(np.zeros(single.action_space.shape, np.float32))
+    assert truncated and same(sinfo["episode_metrics"], {k: stats[k][0].item() for k in keys})
+    par = parallel_env(scenario="cooperative", action_mode="residual", max_cycles=steps)
+    par.reset(seed=5)
+    while par.agents:
+        _, _, _, _, pinfo = par.step({a: np.zeros(2, np.float32) for a in par.agents})
+    assert all(same(i["episode_metrics"], sinfo["episode_metrics"]) for i in pinfo.values())
+    quick = fe.FormationVectorEnv(2, "cooperative", "residual", max_episode_steps=steps, episode_metrics=False)
+    quick.reset(seed=5)
+    for _ in range(steps):
+        _, _, _, _, qinfo = quick.step(zero)
+    assert "episode_metrics" not in qinfo["final_info"], "off: no statistics kept"

@@ -177,6 +177,12 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
             if self._task.needs_reset:
                 raise ResetNeeded(str(e)) from None
             raise
+        # The episode ends here, or where a TimeLimit wrapper of the spec's steps cuts it.
+        limit = self.spec.max_episode_steps if self.spec is not None else None
+        if out[2] or out[3] or (limit is not None and self._task.steps >= limit):
+            stats = self._task.episode_stats(now=True)
+            if stats is not None:
+                out[4]["episode_metrics"] = stats
         if self.render_mode == "human":
             self.render()
         return out

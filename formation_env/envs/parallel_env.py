@@ -162,6 +162,10 @@ class FormationParallelEnv(ParallelEnv):
             actions if type(actions) is dict else dict(actions), self.agents, self._rows)
         if remaining is not None:
             self._set_agents(remaining)
+        stats = None if self.agents else self._task.episode_stats()
+        if stats is not None:  # the episode ended: its statistics in every agent's info
+            for info in infos.values():
+                info["episode_metrics"] = dict(stats)
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terms, truncs, infos

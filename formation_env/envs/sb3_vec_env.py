@@ -72,6 +72,8 @@ class FormationSB3VecEnv(VecEnv):
         infos: list[dict[str, Any]] = [dict(zip(_INFO_KEYS, row)) for row in zip(*cols, v._success.tolist(), timeout)]
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = v._final_obs[i].reshape(-1).copy()
+            if v._metrics:
+                infos[i]["episode_metrics"] = v._batch.episode_stats(int(i))
             self.reset_infos[i] = {}
         return obs.copy(), reward.astype(np.float32), dones, infos
 

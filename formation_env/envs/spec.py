@@ -74,13 +74,15 @@ def task_spec(
     trail_length: int = 0,
     profile: str | None = None,
     rules: Mapping[str, bool] | None = None,
+    episode_metrics: bool = True,
 ) -> TaskSpec:
     """The native task settings; ``scenario`` is a family name, preset name, path or
     :class:`Scenario`. ``profile`` (``"dissertation"``, the default, or ``"robust"``) and
     ``rules`` (rule name → on) choose the analytic controller the residual and gains
     modes build on and ``AVFPolicy`` runs; for a scenario file they override its
-    ``options.profile`` and ``[options.rules]``. Errors name the argument and its
-    allowed values."""
+    ``options.profile`` and ``[options.rules]``. ``episode_metrics`` keeps the run metrics
+    that ``info["episode_metrics"]`` reports when an episode ends (off: about 5 % faster
+    batched steps, no such info). Errors name the argument and its allowed values."""
     if action_mode not in ACTION_MODES:
         raise ValueError(f"action_mode = {action_mode!r}: must be one of {', '.join(map(repr, ACTION_MODES))}")
     for name, value in (("neighbours", neighbours), ("obstacles", obstacles), ("trail_length", trail_length)):
@@ -108,6 +110,7 @@ def task_spec(
         trail_len=int(trail_length),
         profile=profile,
         rules=dict(rules) if rules is not None else None,
+        episode_metrics=bool(episode_metrics),
     )
     if isinstance(scenario, str) and scenario in families():
         if overrides:

@@ -69,6 +69,7 @@ class FormationVectorEnv(VectorEnv):
         spec = S.task_spec(scenario, action_mode, max_steps=max_episode_steps,
                            trail_length=trail_length if render_mode else 0, **options)
         self._batch = Batch(spec, int(num_envs))
+        self._metrics = bool(options.get("episode_metrics", True))
         #: The analytic controller's profile: ``"dissertation"`` or ``"robust"``.
         self.profile: str = spec.profile
         self.num_envs = int(num_envs)
@@ -159,6 +160,10 @@ class FormationVectorEnv(VectorEnv):
         infos: dict[str, Any] = {}
         if n_reset < self.num_envs:
             infos = _columns(self._terms, self._success, ~reset)
+            # Without autoreset an episode's last step is in the infos themselves.
+            ended = (self._terminated | self._truncated) & ~reset
+            if ended.any() and self._metrics:
+                infos["episode_metrics"], infos["_episode_metrics"] = self._episode_columns(ended), ended.copy()
         if n_reset > 0:
             final = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(reset):
@@ -166,8 +171,24 @@ class FormationVectorEnv(VectorEnv):
             infos["final_obs"] = final
             infos["_final_obs"] = reset.copy()
             infos["final_info"] = _columns(self._terms, self._success, reset)
+            if self._metrics:
+                infos["final_info"]["episode_metrics"] = self._episode_columns(reset)
+                infos["final_info"]["_episode_metrics"] = reset.copy()
             infos["_final_info"] = reset.copy()
         return infos
+
+    def _episode_columns(self, mask: np.ndarray) -> dict[str, Any]:
+        """The ended worlds' episode statistics stacked as gymnasium stacks a dict info:
+        one array per key (typed by the value) with its `_key` mask."""
+        out: dict[str, Any] = {}
+        for i in np.flatnonzero(mask):
+            for key, value in self._batch.episode_stats(int(i)).items():
+                if key not in out:
+                    out[key] = np.zeros(self.num_envs, dtype=type(value))
+                    out["_" + key] = np.zeros(self.num_envs, np.bool_)
+                out[key][i] = value
+                out["_" + key][i] = True
+        return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         if self.render_mode is None:

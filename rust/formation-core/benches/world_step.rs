@@ -94,6 +94,8 @@ fn task_config(controller: ControllerKind, mode: ActionMode) -> TaskConfig {
         max_steps: Some(1000),
         terminate_on_success: Some(false),
         trail_len: 0,
+        // As a learning batch that asks for no episode statistics.
+        episode_metrics: false,
     }
 }
 

@@ -103,9 +103,7 @@ impl Batch {
         if size == 0 {
             return Err(CoreError::bad_value("num_envs", 0, "must be >= 1"));
         }
-        let mut first = Task::new(cfg)?;
-        // Nothing reads a batched task's run metrics: skip them (they never change a trajectory).
-        first.set_metrics_enabled(false);
+        let first = Task::new(cfg)?;
         Ok(Self { tasks: vec![first; size] })
     }
 
@@ -265,6 +263,7 @@ mod tests {
             max_steps,
             terminate_on_success: None,
             trail_len: 0,
+            episode_metrics: true,
         }
     }
 
@@ -299,7 +298,7 @@ mod tests {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         for (b, robots, parallel) in [(37, 9, true), (6, 5, false)] {
             let cfg = shape_family(robots, Some(40));
-            let mut batch = Batch::new(cfg.clone(), b).unwrap();
+            let mut batch = Batch::new(TaskConfig { episode_metrics: false, ..cfg.clone() }, b).unwrap();
             assert_eq!(pool.install(|| batch.parallel()), parallel);
             let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
             let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());

@@ -199,6 +199,7 @@ fn run_task(text: &str, mode: QueryMode, steps: usize) -> (Vec<Vec<f32>>, Vec<Ve
         max_steps: None,
         terminate_on_success: Some(false),
         trail_len: 0,
+        episode_metrics: true,
     };
     let mut task = Task::new(cfg).unwrap();
     task.reset().unwrap();

@@ -17,6 +17,7 @@ fn task(family: Family, robots: usize, mode: ActionMode, seed: u64) -> Task {
         max_steps: Some(150),
         terminate_on_success: None,
         trail_len: 0,
+        episode_metrics: true,
     };
     let mut t = Task::new(cfg).unwrap();
     t.seed(seed);

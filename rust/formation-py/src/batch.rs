@@ -197,6 +197,12 @@ impl PyBatch {
         self.batch.tasks.iter().map(|t| t.episode_seed).collect()
     }
 
+    /// The statistics of world `i`'s last episode that ended (None before the first).
+    fn episode_stats<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, pyo3::types::PyDict>>> {
+        let t = self.batch.tasks.get(i).ok_or_else(|| to_py(CoreError::action("i", format!("world {i} of {}", self.batch.len()))))?;
+        t.episode.as_ref().map(|e| crate::task::episode_dict(py, e)).transpose()
+    }
+
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let mut out = Vec::new();
         ciborium::into_writer(&self.batch, &mut out).map_err(|e| to_py(CoreError::State(e.to_string())))?;

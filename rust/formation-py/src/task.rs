@@ -189,6 +189,13 @@ impl PyTask {
     fn n_robots(&self) -> usize {
         self.task.n_robots()
     }
+    /// The statistics of the last episode that ended (None before the first one), or
+    /// with `now` of the episode so far (None when the task keeps no metrics).
+    #[pyo3(signature = (now = false))]
+    fn episode_stats<'py>(&self, py: Python<'py>, now: bool) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let e = if now { self.task.stats_now() } else { self.task.episode };
+        e.as_ref().map(|e| episode_dict(py, e)).transpose()
+    }
     /// The analytic controller's profile, `"dissertation"` or `"robust"`.
     #[getter]
     fn profile(&self) -> &'static str {
@@ -292,4 +299,26 @@ impl PyTask {
             Ok(Self::with_task(task))
         })
     }
+}
+
+/// An episode's statistics as the dict the environments put in `info["episode_metrics"]`
+/// (undefined values, e.g. a target never reached, are NaN: every value keeps one type,
+/// so vector envs stack them into arrays as gymnasium does).
+pub fn episode_dict<'py>(py: Python<'py>, e: &formation_core::task::EpisodeStats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let opt = |x: f64| if x.is_finite() { x } else { f64::NAN };
+    d.set_item("success", e.success)?;
+    d.set_item("reached", e.reached)?;
+    d.set_item("time_to_target", e.time_to_target.unwrap_or(f64::NAN))?;
+    d.set_item("length", e.steps)?;
+    d.set_item("time", e.time)?;
+    d.set_item("collisions", e.collisions)?;
+    d.set_item("obstacle_contacts", e.obstacle_contacts)?;
+    d.set_item("min_clearance", opt(e.min_clearance))?;
+    d.set_item("min_robot_distance", opt(e.min_robot_distance))?;
+    d.set_item("path_length", e.path_length)?;
+    d.set_item("control_effort", e.control_effort)?;
+    d.set_item("final_tracking_error", opt(e.final_tracking_error))?;
+    d.set_item("mean_formation_error", opt(e.mean_formation_error))?;
+    Ok(d)
 }

@@ -31,7 +31,8 @@ impl PyTaskSpec {
         scenario = None, family = None, robots = None, split = "train", action_mode = "acceleration",
         residual_scale = 0.5, gain_range = 4.0, per_robot_gains = false, neighbours = 6, obstacles = 4,
         sensing_radius = 150.0, obstacle_radius = 60.0, position_scale = 100.0, include_avf = false,
-        reward = None, max_steps = None, terminate_on_success = None, trail_len = 0, profile = None, rules = None
+        reward = None, max_steps = None, terminate_on_success = None, trail_len = 0, profile = None, rules = None,
+        episode_metrics = true
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -55,6 +56,7 @@ impl PyTaskSpec {
         trail_len: usize,
         profile: Option<&str>,
         rules: Option<&Bound<'_, PyDict>>,
+        episode_metrics: bool,
     ) -> PyResult<Self> {
         guard(|| {
             let profile = match profile {
@@ -123,7 +125,7 @@ impl PyTaskSpec {
                     rw.set(&name, value).map_err(|m| to_py(CoreError::config(format!("reward[{name:?}]"), m)))?;
                 }
             }
-            Ok(Self { cfg: TaskConfig { source, action, obs, reward: rw, max_steps, terminate_on_success, trail_len } })
+            Ok(Self { cfg: TaskConfig { source, action, obs, reward: rw, max_steps, terminate_on_success, trail_len, episode_metrics } })
         })
     }
 

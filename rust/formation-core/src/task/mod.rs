@@ -55,6 +55,10 @@ pub struct TaskConfig {
     pub terminate_on_success: Option<bool>,
     /// Trail length kept for rendering (0: no trails recorded).
     pub trail_len: usize,
+    /// Keep the run metrics, and so the episode statistics (`Task::episode`); off skips
+    /// them (they never change a trajectory) for about 5 % of a batched step.
+    #[serde(default = "crate::yes")]
+    pub episode_metrics: bool,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -65,6 +69,50 @@ pub struct StepResult {
     pub success: bool,
 }
 
+/// What an episode came to, taken from the metrics on the step that ends it (before a
+/// batch resets the task): the statistics RL tools log per episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeStats {
+    /// The success criterion held on the last step.
+    pub success: bool,
+    /// It held at some step.
+    pub reached: bool,
+    pub time_to_target: Option<f64>,
+    pub steps: u64,
+    pub time: f64,
+    pub collisions: u64,
+    pub obstacle_contacts: u64,
+    /// Smallest robot–obstacle clearance and robot–robot distance (∞: none measured).
+    pub min_clearance: f64,
+    pub min_robot_distance: f64,
+    /// Summed over the robots, m.
+    pub path_length: f64,
+    pub control_effort: f64,
+    pub final_tracking_error: f64,
+    pub mean_formation_error: f64,
+}
+
+impl EpisodeStats {
+    fn of(sim: &Sim, success: bool) -> Self {
+        let m = &sim.metrics;
+        Self {
+            success,
+            reached: m.reached,
+            time_to_target: m.time_to_reach,
+            steps: m.steps,
+            time: m.time,
+            collisions: m.robot_collisions,
+            obstacle_contacts: m.obstacle_penetrations,
+            min_clearance: m.min_obstacle_clearance,
+            min_robot_distance: m.min_robot_distance,
+            path_length: m.path_length.iter().sum(),
+            control_effort: m.control_effort,
+            final_tracking_error: m.final_tracking_error,
+            mean_formation_error: m.mean_formation_error,
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Task {
     pub cfg: TaskConfig,
@@ -72,6 +120,9 @@ pub struct Task {
     pub rewards: Rewards,
     pub episode_seed: u64,
     pub last: StepResult,
+    /// The statistics of the last episode that ended (None before the first one).
+    #[serde(default)]
+    pub episode: Option<EpisodeStats>,
     pub trail: Trail,
     seeds: ChaCha8Rng,
     needs_reset: bool,
@@ -131,6 +182,7 @@ impl Task {
             rewards: Rewards::new(n),
             episode_seed: 0,
             last: StepResult::default(),
+            episode: None,
             trail,
             seeds: ChaCha8Rng::seed_from_u64(0),
             needs_reset: true,
@@ -139,6 +191,7 @@ impl Task {
             sim,
         };
         t.limit = t.step_limit();
+        t.set_metrics_enabled(t.cfg.episode_metrics);
         Ok(t)
     }
 
@@ -176,6 +229,11 @@ impl Task {
     pub fn step_limit_now(&self) -> u64 {
         self.limit
     }
+    /// The statistics of the episode so far (None when the metrics are off).
+    pub fn stats_now(&self) -> Option<EpisodeStats> {
+        self.sim.metrics_enabled().then(|| EpisodeStats::of(&self.sim, self.last.success))
+    }
+
     pub fn needs_reset(&self) -> bool {
         self.needs_reset
     }
@@ -293,6 +351,9 @@ impl Task {
         let terminated = (stop && success) || self.sim.world.n_alive() == 0;
         let truncated = !terminated && self.sim.world.steps >= self.limit;
         self.last = StepResult { reward: self.rewards.total(), terminated, truncated, success };
+        if (terminated || truncated) && self.sim.metrics_enabled() {
+            self.episode = Some(EpisodeStats::of(&self.sim, success));
+        }
         self.trail.record(&self.sim.world.pos, &self.sim.world.alive);
         Ok(self.last)
     }
