@@ -188,7 +188,8 @@ def test_episode_metrics_where_an_episode_ends() -> None:
     par.reset(seed=5)
     while par.agents:
         _, _, _, _, pinfo = par.step({a: np.zeros(2, np.float32) for a in par.agents})
-    assert all(same(i["episode_metrics"], sinfo["episode_metrics"]) for i in pinfo.values())
+    undefined_as_none = {k: (None if isinstance(v, float) and v != v else v) for k, v in sinfo["episode_metrics"].items()}
+    assert all(same(i["episode_metrics"], undefined_as_none) for i in pinfo.values())
     quick = fe.FormationVectorEnv(2, "cooperative", "residual", max_episode_steps=steps, episode_metrics=False)
     quick.reset(seed=5)
     for _ in range(steps):

@@ -164,6 +164,8 @@ class FormationParallelEnv(ParallelEnv):
             self._set_agents(remaining)
         stats = None if self.agents else self._task.episode_stats()
         if stats is not None:  # the episode ended: its statistics in every agent's info
+            # Undefined values are None here (NaN elsewhere): PettingZoo compares infos with ==.
+            stats = {k: (None if isinstance(v, float) and v != v else v) for k, v in stats.items()}
             for info in infos.values():
                 info["episode_metrics"] = dict(stats)
         if self.render_mode == "human":

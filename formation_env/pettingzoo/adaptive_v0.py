@@ -1,0 +1,8 @@
+"""The `adaptive` task family as a PettingZoo environment, in the manner of MPE2's task
+modules: ``from formation_env.pettingzoo import adaptive_v0; adaptive_v0.parallel_env()``."""
+
+from formation_env.pettingzoo._make import constructors
+
+raw_env, parallel_env, env = constructors("adaptive", "adaptive_v0", __name__)
+
+__all__ = ["env", "parallel_env", "raw_env"]

@@ -1,0 +1,8 @@
+"""The `sensor_network` task family as a PettingZoo environment, in the manner of MPE2's task
+modules: ``from formation_env.pettingzoo import sensor_network_v0; sensor_network_v0.parallel_env()``."""
+
+from formation_env.pettingzoo._make import constructors
+
+raw_env, parallel_env, env = constructors("sensor_network", "sensor_network_v0", __name__)
+
+__all__ = ["env", "parallel_env", "raw_env"]

@@ -1,0 +1,8 @@
+"""The `shape` task family as a PettingZoo environment, in the manner of MPE2's task
+modules: ``from formation_env.pettingzoo import shape_v0; shape_v0.parallel_env()``."""
+
+from formation_env.pettingzoo._make import constructors
+
+raw_env, parallel_env, env = constructors("shape", "shape_v0", __name__)
+
+__all__ = ["env", "parallel_env", "raw_env"]
