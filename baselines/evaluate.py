@@ -97,31 +97,46 @@ def markdown(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, I
     return "\n".join(lines) + "\n"
 
 
-def plot(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], path: Path) -> None:
+def plot(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], path: Path,
+         title: str = "", n_seeds: int = 0) -> list[str]:
+    """One column per metric: means with 95 % CIs (top), paired differences against the
+    analytic controller (bottom). A metric equal for every policy in every episode (no
+    collisions, say) gets no panel; the caption names it instead. Returns the metrics drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     names = list(means)
-    fig, axes = plt.subplots(2, len(METRICS), figsize=(3.0 * len(METRICS), 5.6), squeeze=False)
-    for j, (key, (title, _)) in enumerate(METRICS.items()):
+    flat = [k for k in METRICS if all(means[n][k].lo == means[n][k].hi == means[names[0]][k].mean for n in names)]
+    shown = [k for k in METRICS if k not in flat]
+    rows = 2 if diffs else 1
+    fig, axes = plt.subplots(rows, len(shown), figsize=(3.0 * len(shown), 2.9 * rows + 0.9), squeeze=False)
+    for j, key in enumerate(shown):
+        label = METRICS[key][0]
         ax = axes[0, j]
         for i, n in enumerate(names):
             iv = means[n][key]
             ax.errorbar([i], [iv.mean], yerr=[[iv.mean - iv.lo], [iv.hi - iv.mean]], fmt="o", capsize=4)
         ax.set_xticks(range(len(names)), [n.split(" (")[0] for n in names], rotation=20, fontsize=7)
-        ax.set_title(title, fontsize=9)
-        ax = axes[1, j]
-        for i, n in enumerate(diffs):
-            iv = diffs[n][key]
-            ax.errorbar([i], [iv.mean], yerr=[[iv.mean - iv.lo], [iv.hi - iv.mean]], fmt="s", capsize=4, color="C3")
-        ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xticks(range(len(diffs)), [n.split(" (")[0] for n in diffs], rotation=20, fontsize=7)
-        ax.set_title("learned − analytic", fontsize=8)
-    fig.tight_layout()
+        ax.set_title(label, fontsize=9)
+        if diffs:
+            ax = axes[1, j]
+            for i, n in enumerate(diffs):
+                iv = diffs[n][key]
+                ax.errorbar([i], [iv.mean], yerr=[[iv.mean - iv.lo], [iv.hi - iv.mean]], fmt="s", capsize=4, color="C3")
+            ax.axhline(0.0, color="k", lw=0.8)
+            ax.set_xticks(range(len(diffs)), [n.split(" (")[0] for n in diffs], rotation=20, fontsize=7)
+            ax.set_title(f"{label}: learned − analytic", fontsize=8)
+    note = f"mean and 95 % percentile-bootstrap CI over n = {n_seeds} held-out seeds" + ("; bottom: paired differences on the same seeds" if diffs else "")
+    if flat:
+        note += "; the same for every policy and episode, not drawn: " + ", ".join(f"{METRICS[k][0]} = {means[names[0]][k].mean:g}" for k in flat)
+    fig.suptitle(title, fontsize=11)
+    fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=8)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.95))
     fig.savefig(path, dpi=110)
     plt.close(fig)
+    return shown
 
 
 def write_csv(rows: list[dict[str, Any]], path: Path) -> None:
@@ -164,7 +179,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     (out / "results.md").write_text(table)
     write_csv(rows, out / "episodes.csv")
     if not args.no_plot:
-        plot(means, diffs, out / "results.png")
+        plot(means, diffs, out / "results.png", title=f"Learned against analytic: family {args.family}, analytic controller = {profile} profile", n_seeds=len(seeds))
     print(table)
     print(f"{len(policies)} policies × {len(seeds)} seeds in {wall:.0f} s; pairing verified; written to {out}")
     return {"rows": rows, "means": means, "diffs": diffs, "table": table, "wall_time_s": wall}

@@ -146,3 +146,33 @@ def test_env_specs_with_a_scenario_object_are_json() -> None:
     assert again.unwrapped.task.n_robots == 1 and again.unwrapped.task.max_steps == env.unwrapped.task.max_steps
     venv = gym.make_vec("formation_env/Formation-v0", 2, scenario=sc)
     assert venv.spec is not None and venv.spec.to_json()
+
+
+def test_the_results_figure_has_a_title_a_caption_and_no_empty_panels(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from baselines.evaluate import METRICS, plot
+    from baselines.stats import Interval
+
+    means = {p: {k: Interval(1.0 + i, 0.5 + i, 1.5 + i, 10) for i, k in enumerate(METRICS)} for p in ("analytic (AVF)", "PPO")}
+    for p in means:
+        means[p]["collisions"] = Interval(0.0, 0.0, 0.0, 10)
+    diffs = {"PPO": {k: Interval(0.1, -0.1, 0.3, 10) for k in METRICS}}
+    drawn = plot(means, diffs, tmp_path / "r.png", title="a title", n_seeds=10)
+    assert "collisions" not in drawn and len(drawn) == len(METRICS) - 1
+    assert (tmp_path / "r.png").stat().st_size > 10_000
+
+
+def test_frames_show_the_task_the_time_and_a_scale_bar() -> None:
+    env = fe.FormationEnv("shape", render_mode="rgb_array", render_size=(512, 384))
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (384, 512, 3)
+    dark = (frame.astype(int).sum(axis=2) < 200)
+    assert dark[:20, :200].sum() > 100, "the label (task name and time) at the top left"
+    assert dark[-30:, :200].sum() > 100, "the scale bar and its length at the bottom left"
+    blank = fe.FormationEnv("shape", render_mode="rgb_array", render_size=(512, 384))
+    blank.reset(seed=0)
+    for _ in range(50):
+        blank.step(np.zeros(blank.action_space.shape, np.float32))
+    later = blank.render()
+    assert not np.array_equal(later[:20, :200], frame[:20, :200]), "the time in the label moves on"

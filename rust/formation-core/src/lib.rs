@@ -19,6 +19,7 @@ pub mod observe;
 mod prefetch;
 pub mod record;
 pub mod render;
+pub mod render_text;
 pub mod reward;
 pub mod scenario;
 pub mod sim;

@@ -7,6 +7,7 @@ use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Trans
 
 use crate::controller::Role;
 use crate::math::{Vec2, vec2};
+use crate::render_text::{draw_text, length_label, nice_length};
 use crate::task::Task;
 use crate::world::Shape;
 
@@ -18,6 +19,7 @@ const NODE: [u8; 3] = [44, 160, 44];
 const ROBOT: [u8; 3] = [31, 96, 196];
 const LEADER: [u8; 3] = [255, 140, 0];
 const BROKEN: [u8; 3] = [150, 150, 150];
+const LABEL: [u8; 3] = [40, 40, 40];
 /// Group colours for sensor networks (group 0 keeps the robot colour).
 const GROUPS: [[u8; 3]; 6] = [ROBOT, [148, 103, 189], [23, 190, 207], [140, 86, 75], [227, 119, 194], [188, 189, 34]];
 
@@ -181,6 +183,19 @@ impl Renderer {
                 pm.stroke_path(&path, &paint([0, 0, 0], 255), &thin, id, None);
             }
         }
+
+        // Labels: the task's name and the simulated time at the top, a scale bar below.
+        let ink = paint(LABEL, 255);
+        let scale = if self.width >= 400 { 2.0 } else { 1.0 };
+        let label = format!("{}  t={:.1}s", task.label(), w.t);
+        draw_text(pm, &label, 6.0, 6.0, scale, &ink);
+        let bar_m = nice_length(0.25 * wf / s);
+        let bar_px = (bar_m * s) as f32;
+        let (bx, by) = (6.0, hf as f32 - 8.0 - 6.0 * scale);
+        if let Some(r) = Rect::from_xywh(bx, by, bar_px, 2.0 * scale) {
+            pm.fill_rect(r, &ink, id, None);
+        }
+        draw_text(pm, &length_label(bar_m), bx + bar_px + 4.0 * scale, by - 2.0 * scale, scale, &ink);
 
         // Opaque background: premultiplied RGBA equals straight RGBA, drop alpha.
         for (dst, src) in out.chunks_exact_mut(3).zip(pm.data().chunks_exact(4)) {

@@ -229,6 +229,14 @@ impl Task {
     pub fn step_limit_now(&self) -> u64 {
         self.limit
     }
+    /// The task's name for labels: its family, or its scenario's name.
+    pub fn label(&self) -> &str {
+        match &self.cfg.source {
+            Source::Family { family, .. } => family.name(),
+            Source::Fixed(c) => &c.name,
+        }
+    }
+
     /// The statistics of the episode so far (None when the metrics are off).
     pub fn stats_now(&self) -> Option<EpisodeStats> {
         self.sim.metrics_enabled().then(|| EpisodeStats::of(&self.sim, self.last.success))
