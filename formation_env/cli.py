@@ -42,12 +42,18 @@ def cmd_run(a: argparse.Namespace) -> int:
     from formation_env.runner import format_metrics, run_scenario
 
     r = run_scenario(a.scenario, seed=a.seed, duration=a.duration, overrides=a.set, check=True)
-    print(f"{r.scenario.name}: {r.steps} steps, {r.duration:g} s simulated, seed {r.seed}, controller {r.scenario.controller}")
+    import json
+
+    sc = r.scenario
+    print(f"{sc.name}: {r.steps} steps, {r.duration:g} s simulated, seed {r.seed}, controller {sc.controller}, {sc.profile} profile")
     print(format_metrics(r.metrics))
-    for e in r.expectations:
-        mark = "PASS" if e["pass"] else "FAIL"
+    reasons = [(c.get("departs") or {}).get(sc.profile) for c in json.loads(sc.to_json())["expect"]]
+    for e, why in zip(r.expectations, reasons):
+        mark = "PASS" if e["pass"] else ("DEPARTS" if why else "FAIL")
         measured = "n/a" if e["measured"] is None else f"{e['measured']:.4g}"
-        print(f"  [{mark}] {e['claim']} — {e['measure']} = {measured}")
+        print(f"  [{mark}] {e['claim']} — {e['measure']} = {measured}{_target(e)}")
+        if not e["pass"] and why:
+            print(f"           why: {why}")
     if a.json:
         print(f"metrics: {r.write_json(a.json)}")
     if a.plot:
@@ -61,6 +67,16 @@ def cmd_run(a: argparse.Namespace) -> int:
         print(f"{failed} of {len(r.expectations)} claims fail", file=sys.stderr)
         return 1
     return 0
+
+
+def _target(e: dict) -> str:
+    """", reported 70 ± 10 s" for a claim with the source's number; "" otherwise."""
+    if e.get("reported") is None:
+        return ""
+    unit = f" {e['unit']}" if e["unit"] else ""
+    x, t = e["reported"], e["tolerance"]
+    return {"about": f" (reported {x:g} ± {t:g}{unit})", "at_most": f" (reported at most {x:g}{unit}, +{t:g})",
+            "at_least": f" (reported at least {x:g}{unit}, −{t:g})"}[e["compare"]]
 
 
 def cmd_reproduce(a: argparse.Namespace) -> int:
