@@ -49,6 +49,7 @@ def family_info(name: str) -> tuple[str, int, float, int]:
 
 @final
 class Scenario:
+    """A parsed, validated scenario; made by ``Scenario.from_toml`` or ``formation_env.load_scenario``."""
     @staticmethod
     def from_toml(text: str, source: str | None = None, overrides: Sequence[tuple[str, str]] | None = None) -> Scenario: ...
     @property
@@ -90,6 +91,7 @@ class Scenario:
 
 @final
 class Simulator:
+    """One world of a scenario, stepped by its analytic controller or by external accelerations."""
     def __new__(cls, scenario: Scenario, seed: int | None = None) -> Simulator: ...
     def reset(self, seed: int | None = None) -> None: ...
     def step(self, u: npt.ArrayLike) -> None: ...

@@ -15,6 +15,9 @@ from formation_env.scenario import load_scenario
 
 @dataclass
 class RunResult:
+    """One run of `run_scenario`: its seed, steps, duration (s), metrics, trajectory,
+    obstacles and evaluated ``[[expect]]`` tables."""
+
     scenario: Scenario
     seed: int
     steps: int
@@ -26,6 +29,7 @@ class RunResult:
 
     @property
     def passed(self) -> bool:
+        """Every evaluated expectation passed (True when there are none)."""
         return all(e["pass"] for e in self.expectations)
 
     def summary(self) -> dict:
@@ -42,12 +46,14 @@ class RunResult:
         return out
 
     def write_json(self, path: str | Path) -> Path:
+        """Writes `summary()` as JSON to `path` (parent folders made); returns the path."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(self.summary(), indent=2) + "\n", encoding="utf-8")
         return path
 
     def write_plot(self, path: str | Path, title_extra: str | None = None) -> Path:
+        """Saves the trajectory figure (the scenario's ``[figure]`` snapshots and limits) to `path`; returns it."""
         from formation_env.figures import save_figure
 
         snapshots, xlim, ylim = self.scenario.figure

@@ -144,6 +144,7 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     @property
     def spec(self) -> EnvSpec | None:
+        """The registry spec (None if made directly); a Scenario in its kwargs is kept as its TOML text."""
         return self._spec
 
     @spec.setter
@@ -160,6 +161,8 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._task
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode; returns the observation (N·D,) float32 and an empty info.
+        A ``seed`` restarts the env's stream of episode seeds."""
         S.check_reset_options(options)
         super().reset(seed=seed)
         if seed is not None or not self._seeded:
@@ -171,6 +174,9 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
         return obs.reshape(-1), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One step of ``dt`` s under ``action`` (``action_space.shape``); returns (obs (N·D,),
+        reward, terminated, truncated, info with ``reward_<term>``, ``is_success``, and
+        ``episode_metrics`` on an episode's last step)."""
         try:
             out = self._task.step_gym(S.as_array(action))
         except StateError as e:
@@ -188,6 +194,8 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
         return out
 
     def render(self) -> np.ndarray | None:
+        """An RGB frame (height, width, 3) uint8 in ``"rgb_array"`` mode; shows it in a window
+        (and returns None) in ``"human"`` mode; None without a render mode."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
@@ -202,6 +210,7 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
         return None
 
     def close(self) -> None:
+        """Closes the ``"human"`` window, if one is open."""
         if self._window is not None:
             self._window.close()
             self._window = None

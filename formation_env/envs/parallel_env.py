@@ -114,18 +114,25 @@ class FormationParallelEnv(ParallelEnv):
 
     @property
     def task(self) -> Task:
+        """The native task (state, global state, analytic action)."""
         return self._task
 
     def observation_space(self, agent: str) -> spaces.Box:
+        """The observation space of ``agent``: ``Box(-1000, 1000, (D,), float32)``."""
         return self.observation_spaces[agent]
 
     def action_space(self, agent: str) -> spaces.Box:
+        """The action space of ``agent``: ``Box(-1, 1, (2,) or (G,), float32)``."""
         return self.action_spaces[agent]
 
     def state(self) -> np.ndarray:
+        """The global state (8N + 5T + 1,) float32, for centralized critics."""
         return self._task.state()
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+        """Starts an episode; returns (observations, infos) keyed by the alive agents: each
+        observation (D,) float32, each info empty.
+        A ``seed`` restarts the env's stream of episode seeds."""
         S.check_reset_options(options, strict=False)
         if seed is not None or self._np_random is None:
             self._np_random, _ = seeding.np_random(seed)
@@ -152,6 +159,8 @@ class FormationParallelEnv(ParallelEnv):
         self._rows = self._idx.tolist()
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        """One step of ``dt`` s with one action per alive agent; returns (observations, rewards,
+        terminations, truncations, infos) keyed by agent, ``episode_metrics`` in the infos at the end."""
         if not self.agents:
             raise ResetNeeded("step() before reset() or after the episode ended: call reset() first")
         if actions.keys() != self._agent_set:
@@ -173,6 +182,8 @@ class FormationParallelEnv(ParallelEnv):
         return observations, rewards, terms, truncs, infos
 
     def render(self) -> np.ndarray | None:
+        """An RGB frame (height, width, 3) uint8 in ``"rgb_array"`` mode; shows it in a window
+        (and returns None) in ``"human"`` mode; None without a render mode."""
         if self.render_mode is None:
             return None
         frame = self._task.render(*self.render_size)
@@ -186,6 +197,7 @@ class FormationParallelEnv(ParallelEnv):
         return None
 
     def close(self) -> None:
+        """Closes the ``"human"`` window, if one is open."""
         if self._window is not None:
             self._window.close()
             self._window = None

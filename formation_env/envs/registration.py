@@ -23,6 +23,7 @@ CONFIGURABLE_ID = "formation_env/Formation-v0"
 
 
 def env_ids() -> list[str]:
+    """The registered Gymnasium ids: the configurable one first, then one per task family."""
     return [CONFIGURABLE_ID, *FAMILY_IDS]
 
 

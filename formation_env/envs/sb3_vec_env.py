@@ -43,9 +43,11 @@ class FormationSB3VecEnv(VecEnv):
 
     @property
     def batch(self) -> Any:
+        """The native batch (analytic actions, global states, frames)."""
         return self._venv.batch
 
     def reset(self) -> np.ndarray:
+        """Resets every env (with the seeds of ``seed()``, if set); returns observations (B, N·D) float32."""
         obs, _ = self._venv.reset(seed=self._seeds)
         self._seeds = [None] * self.num_envs
         self.reset_infos = [{} for _ in range(self.num_envs)]
@@ -59,9 +61,12 @@ class FormationSB3VecEnv(VecEnv):
         return list(self._seeds)
 
     def step_async(self, actions: np.ndarray) -> None:
+        """Keeps ``actions`` (B, *action shape) for the next ``step_wait``."""
         self._actions = actions
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Steps all envs; returns (obs (B, N·D), rewards (B,) float32, dones (B,), infos), finished
+        envs reset in the same step (``terminal_observation`` in their info)."""
         v = self._venv
         assert self._actions is not None, "step_async() must come before step_wait()"
         v._step_native(np.asarray(self._actions, dtype=np.float32))
@@ -78,13 +83,16 @@ class FormationSB3VecEnv(VecEnv):
         return obs.copy(), reward.astype(np.float32), dones, infos
 
     def close(self) -> None:
+        """Closes the underlying vector env."""
         self._venv.close()
 
     def render(self, mode: str | None = None) -> np.ndarray | None:
+        """Env 0's RGB frame (height, width, 3) uint8, or None without ``render_mode``."""
         frames = self._venv.render()
         return None if frames is None else frames[0]
 
     def get_images(self) -> Sequence[np.ndarray | None]:
+        """One RGB frame (height, width, 3) uint8 per env (None each without ``render_mode``)."""
         frames = self._venv.render()
         return [None] * self.num_envs if frames is None else list(frames)
 
@@ -96,13 +104,17 @@ class FormationSB3VecEnv(VecEnv):
         return list(indices)
 
     def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        """The vector env's attribute ``attr_name``, once per selected env (all envs share it)."""
         return [getattr(self._venv, attr_name) for _ in self._indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        """Not supported: always raises AttributeError (the native batch has no per-env attributes)."""
         raise AttributeError(f"set_attr({attr_name!r}): the native batch has no per-env Python attributes to set")
 
     def env_method(self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any) -> list[Any]:
+        """Not supported: always raises AttributeError (there are no per-env Python envs)."""
         raise AttributeError(f"env_method({method_name!r}): the native batch has no per-env Python envs")
 
     def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+        """False for every selected env: the native envs carry no gymnasium wrappers."""
         return [False for _ in self._indices(indices)]

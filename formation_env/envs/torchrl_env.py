@@ -90,6 +90,7 @@ class FormationTorchRLEnv(EnvBase):
 
     @property
     def batch(self) -> Batch:
+        """The native batch (analytic actions, global states, frames)."""
         return self._batch
 
     def _set_seed(self, seed: int | None) -> None:

@@ -31,6 +31,7 @@ class FormationVectorEnv(VectorEnv):
 
     @property
     def spec(self) -> EnvSpec | None:
+        """The registry spec (None if made directly); a Scenario in its kwargs is kept as its TOML text."""
         return self._spec
 
     @spec.setter
@@ -123,6 +124,8 @@ class FormationVectorEnv(VectorEnv):
         return out
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Resets every env (or those of ``options["reset_mask"]``); returns observations (B, N·D)
+        float32 and an empty info. An int ``seed`` gives env i ``seed + i``; a list, one per env."""
         S.check_reset_options(options, ("reset_mask",))
         mask = np.ones(self.num_envs, np.bool_)
         if options is not None and "reset_mask" in options:
@@ -137,6 +140,8 @@ class FormationVectorEnv(VectorEnv):
         return (self._flat.copy() if self.copy else self._flat), {}
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Steps all B envs with ``actions`` (B, *action shape); returns (obs (B, N·D), rewards (B,),
+        terminated (B,), truncated (B,), infos laid out as ``SyncVectorEnv``'s)."""
         self._step_native(actions)
         infos = self._infos()
         if self.copy:
@@ -191,11 +196,13 @@ class FormationVectorEnv(VectorEnv):
         return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:
+        """One RGB frame (height, width, 3) uint8 per env in ``"rgb_array"`` mode, else None."""
         if self.render_mode is None:
             return None
         return tuple(self._batch.render(i, *self.render_size) for i in range(self.num_envs))
 
     def close_extras(self, **kwargs: Any) -> None:
+        """Nothing to release: the native batch is freed with the env."""
         return None
 
     def __getstate__(self) -> dict[str, Any]:

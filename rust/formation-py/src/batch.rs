@@ -15,6 +15,8 @@ use crate::error::{guard, to_py};
 use crate::read_action::read_f32;
 use crate::task_spec::PyTaskSpec;
 
+/// `num_envs` (B) tasks of one `TaskSpec` stepped in one native call with the GIL
+/// released, writing into numpy buffers the caller allocates.
 #[pyclass(name = "Batch", module = "formation_env._core")]
 pub struct PyBatch {
     batch: Batch,
@@ -157,10 +159,12 @@ impl PyBatch {
         PyArray1::from_vec(py, v).reshape([self.batch.len(), n]).expect("sizes match")
     }
 
+    /// Number of worlds B.
     #[getter]
     fn num_envs(&self) -> usize {
         self.batch.len()
     }
+    /// Number of robots N in each world.
     #[getter]
     fn n_robots(&self) -> usize {
         self.batch.tasks[0].n_robots()
@@ -170,28 +174,34 @@ impl PyBatch {
     fn profile(&self) -> &'static str {
         self.batch.tasks[0].sim.config.options.profile.name()
     }
+    /// Length D of one robot's observation row.
     #[getter]
     fn obs_dim(&self) -> usize {
         self.batch.tasks[0].obs_dim()
     }
+    /// Length S of one world's global state vector.
     #[getter]
     fn state_dim(&self) -> usize {
         self.batch.tasks[0].state_dim()
     }
+    /// Shape of one world's action: (N, 2), (N, G) or (G,).
     #[getter]
     fn action_shape(&self) -> Vec<usize> {
         let t = &self.batch.tasks[0];
         let (r, c) = t.action_shape();
         if t.cfg.action.mode == ActionMode::Gains && !t.cfg.action.per_robot_gains { vec![c] } else { vec![r, c] }
     }
+    /// Names of the gains the `"gains"` action mode scales, in order (G of them).
     #[getter]
     fn tunable_gains(&self) -> Vec<&'static str> {
         self.batch.tasks[0].sim.controller.tunable_gains()
     }
+    /// The time step, s.
     #[getter]
     fn dt(&self) -> f64 {
         self.batch.tasks[0].sim.world.spec.dt
     }
+    /// The seed of each world's current episode, a list of B ints.
     #[getter]
     fn episode_seeds(&self) -> Vec<u64> {
         self.batch.tasks.iter().map(|t| t.episode_seed).collect()
@@ -203,6 +213,7 @@ impl PyBatch {
         t.episode.as_ref().map(|e| crate::task::episode_dict(py, e)).transpose()
     }
 
+    /// The complete state as bytes (pickling); `Batch.from_bytes` continues bit-identically.
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let mut out = Vec::new();
         ciborium::into_writer(&self.batch, &mut out).map_err(|e| to_py(CoreError::State(e.to_string())))?;
@@ -214,6 +225,7 @@ impl PyBatch {
         Ok((ctor, (self.to_bytes(py)?,)))
     }
 
+    /// A batch restored from `Batch.to_bytes()` bytes.
     #[staticmethod]
     fn from_bytes(state: &[u8]) -> PyResult<Self> {
         guard(|| {

@@ -6,6 +6,8 @@ use formation_core::scenario::{self, ScenarioConfig};
 
 use crate::error::{ScenarioError, guard, to_py};
 
+/// A parsed, validated scenario (robots, targets, obstacles, controller, timing);
+/// made by `Scenario.from_toml` or `formation_env.load_scenario`.
 #[pyclass(name = "Scenario", module = "formation_env._core", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct PyScenario {
@@ -31,26 +33,32 @@ impl PyScenario {
         })
     }
 
+    /// The scenario's `name`.
     #[getter]
     fn name(&self) -> &str {
         &self.cfg.name
     }
+    /// The scenario's `description` (empty if none).
     #[getter]
     fn description(&self) -> &str {
         &self.cfg.description
     }
+    /// The time step, s.
     #[getter]
     fn dt(&self) -> f64 {
         self.cfg.dt
     }
+    /// The simulated duration of a run, s.
     #[getter]
     fn duration(&self) -> f64 {
         self.cfg.duration
     }
+    /// The default seed of random starts and sensing noise.
     #[getter]
     fn seed(&self) -> u64 {
         self.cfg.seed
     }
+    /// The controller kind: `"single"`, `"shape"`, `"collinear"`, `"cooperative"`, `"adaptive"`, `"sensor_network"` or `"none"`.
     #[getter]
     fn controller(&self) -> &'static str {
         self.cfg.controller.name()
@@ -72,18 +80,22 @@ impl PyScenario {
         let n = &self.cfg.noise;
         self.cfg.robots.spawn.is_some() || n.position_std > 0.0 || n.velocity_std > 0.0
     }
+    /// Where the scenario came from: its file path, or a label such as `"<string>"`.
     #[getter]
     fn source(&self) -> &str {
         &self.source
     }
+    /// The TOML text after overrides (empty for `Simulator.scenario`).
     #[getter]
     fn text(&self) -> &str {
         &self.text
     }
+    /// Number of robots N (explicit positions or `robots.spawn.count`).
     #[getter]
     fn n_robots(&self) -> usize {
         scenario::world_spec(&self.cfg).start.count()
     }
+    /// Number of targets.
     #[getter]
     fn n_targets(&self) -> usize {
         self.cfg.targets.len()
@@ -98,6 +110,7 @@ impl PyScenario {
     fn expectation_horizon(&self) -> f64 {
         formation_core::expect::Checker::horizon(&self.cfg.expect, self.cfg.duration)
     }
+    /// Number of `[[expect]]` tables.
     #[getter]
     fn n_expectations(&self) -> usize {
         self.cfg.expect.len()

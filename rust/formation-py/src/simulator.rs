@@ -16,6 +16,8 @@ use crate::convert::{arr1, arr2, arr2_flat, read_vec2s};
 use crate::error::{guard, to_py};
 use crate::scenario::PyScenario;
 
+/// One world of a scenario, stepped by its analytic controller or by external
+/// accelerations; `seed` defaults to the scenario's.
 #[pyclass(name = "Simulator", module = "formation_env._core")]
 pub struct PySimulator {
     pub sim: Sim,
@@ -107,10 +109,12 @@ impl PySimulator {
         })
     }
 
+    /// True robot positions (N, 2), m.
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         arr2(py, &self.sim.world.pos)
     }
+    /// True robot velocities (N, 2), m/s.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         arr2(py, &self.sim.world.vel)
@@ -120,57 +124,70 @@ impl PySimulator {
     fn estimated_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         arr2(py, &self.sim.world.est_pos)
     }
+    /// The noisy velocity estimates the controller sees (N, 2), m/s.
     #[getter]
     fn estimated_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         arr2(py, &self.sim.world.est_vel)
     }
+    /// The acceleration applied in the last step, after saturation (N, 2), m/s².
     #[getter]
     fn applied_control<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         arr2(py, &self.sim.world.applied_u)
     }
+    /// Which robots are still working (N,) bool; broken robots are False.
     #[getter]
     fn alive<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<bool>> {
         arr1(py, &self.sim.world.alive)
     }
+    /// Simulated time since the reset, s.
     #[getter]
     fn time(&self) -> f64 {
         self.sim.world.t
     }
+    /// Steps taken since the reset.
     #[getter]
     fn steps(&self) -> u64 {
         self.sim.world.steps
     }
+    /// The seed of the current run (random starts and sensing noise).
     #[getter]
     fn seed(&self) -> u64 {
         self.sim.seed
     }
+    /// Number of robots N.
     #[getter]
     fn n_robots(&self) -> usize {
         self.sim.n_robots()
     }
+    /// The time step, s.
     #[getter]
     fn dt(&self) -> f64 {
         self.sim.world.spec.dt
     }
+    /// The scenario's duration has been simulated.
     #[getter]
     fn finished(&self) -> bool {
         self.sim.finished()
     }
+    /// Target positions (T, 2), m.
     #[getter]
     fn target_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let p: Vec<Vec2> = self.sim.world.targets.iter().map(|s| s.pos).collect();
         arr2(py, &p)
     }
+    /// Target velocities (T, 2), m/s.
     #[getter]
     fn target_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let v: Vec<Vec2> = self.sim.world.targets.iter().map(|s| s.vel).collect();
         arr2(py, &v)
     }
+    /// Which targets are present now (T,) bool.
     #[getter]
     fn target_present<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<bool>> {
         let p: Vec<bool> = self.sim.world.targets.iter().map(|s| s.present).collect();
         arr1(py, &p)
     }
+    /// The scenario being run (its `text` is empty; `source` is `"<simulator>"`).
     #[getter]
     fn scenario(&self) -> PyScenario {
         PyScenario { cfg: self.sim.config.clone(), text: String::new(), source: "<simulator>".into() }
@@ -299,6 +316,7 @@ impl PySimulator {
         })
     }
 
+    /// Resets every gain multiplier to 1 (the scenario's gains).
     fn clear_gain_multipliers(&mut self) {
         self.sim.controller.clear_gain_multipliers();
     }
@@ -308,6 +326,7 @@ impl PySimulator {
         PyBytes::new(py, &self.sim.snapshot())
     }
 
+    /// A simulator restored from `Simulator.state()` bytes.
     #[staticmethod]
     fn from_state(state: &[u8]) -> PyResult<Self> {
         guard(|| Ok(Self::from_sim(Sim::restore(state).map_err(to_py)?)))

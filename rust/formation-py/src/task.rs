@@ -14,6 +14,8 @@ use crate::error::{guard, to_py};
 use crate::read_action::read_f32;
 use crate::task_spec::PyTaskSpec;
 
+/// One learning episode driver on a `TaskSpec` (the native side of `FormationEnv` and
+/// `FormationParallelEnv`): one native call per step.
 #[pyclass(name = "Task", module = "formation_env._core")]
 pub struct PyTask {
     pub task: Task,
@@ -185,6 +187,7 @@ impl PyTask {
         })
     }
 
+    /// Number of robots N.
     #[getter]
     fn n_robots(&self) -> usize {
         self.task.n_robots()
@@ -201,14 +204,17 @@ impl PyTask {
     fn profile(&self) -> &'static str {
         self.task.sim.config.options.profile.name()
     }
+    /// Number of targets T.
     #[getter]
     fn n_targets(&self) -> usize {
         self.task.n_targets()
     }
+    /// Length D of one robot's observation row.
     #[getter]
     fn obs_dim(&self) -> usize {
         self.task.obs_dim()
     }
+    /// Length S of the global state vector (`state()`).
     #[getter]
     fn state_dim(&self) -> usize {
         self.task.state_dim()
@@ -218,50 +224,62 @@ impl PyTask {
     fn action_shape(&self) -> Vec<usize> {
         self.action_dims()
     }
+    /// Names of the gains the `"gains"` action mode scales, in order (G of them).
     #[getter]
     fn tunable_gains(&self) -> Vec<&'static str> {
         self.task.sim.controller.tunable_gains()
     }
+    /// The controller kind of the current episode's scenario (`"shape"`, …).
     #[getter]
     fn controller(&self) -> &'static str {
         self.task.sim.config.controller.name()
     }
+    /// The `name` of the current episode's scenario.
     #[getter]
     fn scenario_name(&self) -> String {
         self.task.sim.config.name.clone()
     }
+    /// The time step, s.
     #[getter]
     fn dt(&self) -> f64 {
         self.task.sim.world.spec.dt
     }
+    /// The current episode's step limit: the spec's `max_steps`, at most the scenario's duration in steps.
     #[getter]
     fn max_steps(&self) -> u64 {
         self.task.step_limit_now()
     }
+    /// Steps taken in the current episode.
     #[getter]
     fn steps(&self) -> u64 {
         self.task.sim.world.steps
     }
+    /// The seed of the current episode (as for `reset_episode`).
     #[getter]
     fn episode_seed(&self) -> u64 {
         self.task.episode_seed
     }
+    /// True until the first `reset` (no episode started yet).
     #[getter]
     fn needs_reset(&self) -> bool {
         self.task.needs_reset()
     }
+    /// Which robots are still working (N,) bool.
     #[getter]
     fn alive<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         PyArray1::from_slice(py, &self.task.sim.world.alive)
     }
+    /// Each robot's group (target index) (N,) int32; -1 when broken, 0 without groups.
     #[getter]
     fn group<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i32>> {
         PyArray1::from_slice(py, &self.task.sim.diag.group)
     }
+    /// True robot positions (N, 2), m.
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         crate::convert::arr2(py, &self.task.sim.world.pos)
     }
+    /// True robot velocities (N, 2), m/s.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         crate::convert::arr2(py, &self.task.sim.world.vel)
@@ -292,6 +310,7 @@ impl PyTask {
         Ok((ctor, (self.to_bytes(py)?,)))
     }
 
+    /// A task restored from `Task.to_bytes()` bytes.
     #[staticmethod]
     fn from_bytes(state: &[u8]) -> PyResult<Self> {
         guard(|| {

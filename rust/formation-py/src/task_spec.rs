@@ -14,6 +14,8 @@ use formation_core::task::{ActionConfig, ActionMode, Source, TaskConfig};
 use crate::error::{guard, to_py};
 use crate::scenario::PyScenario;
 
+/// The validated settings of a learning task: exactly one of `scenario` and `family`,
+/// plus action mode, observation, reward and episode options (shared by `Task` and `Batch`).
 #[pyclass(name = "TaskSpec", module = "formation_env._core", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct PyTaskSpec {
@@ -129,6 +131,7 @@ impl PyTaskSpec {
         })
     }
 
+    /// The action mode: `"acceleration"`, `"residual"` or `"gains"`.
     #[getter]
     fn action_mode(&self) -> &'static str {
         self.cfg.action.mode.name()
@@ -141,6 +144,7 @@ impl PyTaskSpec {
             Source::Fixed(c) => c.options.profile.name(),
         }
     }
+    /// The randomized task family, or None for a fixed scenario.
     #[getter]
     fn family(&self) -> Option<&'static str> {
         match &self.cfg.source {
