@@ -16,6 +16,8 @@ PRESET_DIR = Path(__file__).resolve().parent / "scenarios"
 
 @dataclass(frozen=True)
 class PresetInfo:
+    """A shipped preset: its name, the path of its TOML file and its description."""
+
     name: str
     path: Path
     description: str
