@@ -63,3 +63,22 @@ def test_torchrl_gym_wrapper_specs() -> None:
     check_env_specs(env, seed=0)
     td = env.rollout(20)
     assert td["next", "reward"].shape == (20, 1)
+
+
+def test_torchrl_reports_episode_metrics_where_episodes_end() -> None:
+    pytest.importorskip("torchrl")
+    import torch
+    from torchrl.envs.utils import check_env_specs
+
+    from formation_env.envs.torchrl_env import EPISODE_KEYS, FormationTorchRLEnv
+
+    env = FormationTorchRLEnv(3, "u_trap", "residual", max_cycles=25)
+    check_env_specs(env)
+    td = env.rollout(25, break_when_any_done=False)
+    m = td["next", "episode_metrics"]
+    assert set(m.keys()) == set(EPISODE_KEYS)
+    assert torch.isnan(m["length"][:, :-1]).all(), "NaN until an episode ends"
+    assert m["length"][:, -1].tolist() == [25.0, 25.0, 25.0] and (m["collisions"][:, -1] == 0).all()
+    quick = FormationTorchRLEnv(3, "u_trap", "residual", max_cycles=25, episode_metrics=False)
+    check_env_specs(quick)
+    assert "episode_metrics" not in quick.observation_spec.keys()

@@ -24,6 +24,11 @@ from formation_env._core import OBS_LIMIT, Batch, Scenario
 from formation_env.envs import spec as S
 
 GROUP = "robot"
+#: The episode statistics of `info["episode_metrics"]`, as float32 entries (flags 0/1) of
+#: the output's "episode_metrics": a world's values on the step that ends its episode,
+#: NaN on every other step.
+EPISODE_KEYS = ("success", "reached", "time_to_target", "length", "time", "collisions", "obstacle_contacts", "min_clearance",
+                "min_robot_distance", "path_length", "control_effort", "final_tracking_error", "mean_formation_error")
 
 
 class FormationTorchRLEnv(EnvBase):
@@ -61,6 +66,7 @@ class FormationTorchRLEnv(EnvBase):
         }
         self._streams: list[int | None] = [None] * b
         self._seeded = False
+        self._metrics = bool(options.get("episode_metrics", True))
         dev = self.device
         flag = lambda *shape: Categorical(2, shape=torch.Size(shape), dtype=torch.bool, device=dev)  # noqa: E731
         self.observation_spec = Composite(
@@ -74,6 +80,9 @@ class FormationTorchRLEnv(EnvBase):
             },
             shape=(b,),
         )
+        if self._metrics:
+            self.observation_spec["episode_metrics"] = Composite(
+                {k: Unbounded(shape=(b,), dtype=torch.float32, device=dev) for k in EPISODE_KEYS}, shape=(b,))
         self.action_spec = Composite(
             {GROUP: Composite(action=Bounded(-1.0, 1.0, shape=(b, n, a), dtype=torch.float32, device=dev), shape=(b, n))}, shape=(b,)
         )
@@ -97,15 +106,27 @@ class FormationTorchRLEnv(EnvBase):
         self._streams = [S.stream_seed(seeding.np_random(None if seed is None else seed + i)[0]) for i in range(self.batch_size[0])]
         self._seeded = True
 
-    def _obs_td(self, terminated: np.ndarray, truncated: np.ndarray) -> TensorDict:
+    def _episode_td(self, ended: np.ndarray) -> TensorDict:
+        """The ended worlds' episode statistics, NaN for the others."""
+        b = self.batch_size[0]
+        values = np.full((len(EPISODE_KEYS), b), np.nan, np.float32)
+        for i in np.flatnonzero(ended):
+            stats = self._batch.episode_stats(int(i))
+            if stats is not None:
+                values[:, i] = [float(stats[k]) for k in EPISODE_KEYS]
+        return TensorDict({k: torch.from_numpy(values[j]) for j, k in enumerate(EPISODE_KEYS)}, batch_size=(b,))
+
+    def _obs_td(self, terminated: np.ndarray, truncated: np.ndarray, ended: np.ndarray | None = None) -> TensorDict:
         b, n = self.batch_size[0], self.n_robots
         alive = torch.from_numpy(self._batch.alive())
         term = torch.from_numpy(terminated.copy()).view(b, 1)
         trunc = torch.from_numpy((truncated & ~terminated).copy()).view(b, 1)
         robot_term = (~alive).unsqueeze(-1) | term.view(b, 1, 1)
         robot_trunc = trunc.view(b, 1, 1).expand(b, n, 1) & ~robot_term
+        extra = {"episode_metrics": self._episode_td(ended if ended is not None else np.zeros(b, np.bool_))} if self._metrics else {}
         return TensorDict(
             {
+                **extra,
                 GROUP: TensorDict(
                     {
                         "observation": torch.from_numpy(self._buf["obs"].copy()),
@@ -152,6 +173,6 @@ class FormationTorchRLEnv(EnvBase):
         f = self._buf
         self._batch.step(action, False, f["obs"], f["final_obs"], f["reward"], f["agent_reward"], f["alive"], f["terms"],
                          f["terminated"], f["truncated"], f["success"], f["reset"])
-        out = self._obs_td(f["terminated"], f["truncated"])
+        out = self._obs_td(f["terminated"], f["truncated"], f["terminated"] | f["truncated"])
         out.set((GROUP, "reward"), torch.from_numpy(f["agent_reward"].copy()).unsqueeze(-1))
         return out
