@@ -180,7 +180,8 @@ def _measured(c: ClaimRate) -> str:
         return _fmt(c.measured[0])
     if not vals:
         return "undefined"
-    mid = vals[len(vals) // 2]
+    k = len(vals)
+    mid = vals[k // 2] if k % 2 else 0.5 * (vals[k // 2 - 1] + vals[k // 2])
     out = f"{mid:.4g} [{vals[0]:.4g}, {vals[-1]:.4g}]"
     return out + (f", {undefined} undefined" if undefined else "")
 

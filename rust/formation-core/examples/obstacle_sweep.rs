@@ -1,5 +1,5 @@
 //! Random obstacles between a swarm and a moving target, none of them a preset's: the
-//! sweep behind the README's generality figures. Case k draws, with seed k, a swarm of
+//! sweep behind `docs/performance.md`'s obstacle-sweep table. Case k draws, with seed k, a swarm of
 //! 3, 4, 5 or 7 robots (or `--robots` N) spawned in an 80 m box at the origin (side
 //! 24 √N m when wider), a target 300-500 m away moving at 0.1-0.5 m/s in any
 //! direction, and across the line between them a wall, a U open towards the swarm, two

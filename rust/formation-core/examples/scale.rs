@@ -1,4 +1,4 @@
-//! The scaling table of README "Performance": steps per second of one world of N
+//! The scaling table of `docs/performance.md`: steps per second of one world of N
 //! robots (5 obstacles) under each controller, `Sim::step(Action::Avf)` in release.
 //! Each cell is the median of `--reps` timed runs of at least `--secs` seconds each, every
 //! run from the same state (40 steps after the start).

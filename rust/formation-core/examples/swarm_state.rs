@@ -1,5 +1,5 @@
 //! The state of one swarm of the scaling scenario over a fixed number of steps: the
-//! numbers of README "The cooperative law at scale". Every `--every` steps it prints the
+//! numbers behind `gabriel_links` in `docs/controller.md`. Every `--every` steps it prints the
 //! step rate since the last report (wall time), the closest pair, the pairs in contact
 //! (closer than two robot radii), the mean number of robots within 10 m of a robot and
 //! the mean distance to the first target. Pairs are counted directly (N² at each report).

@@ -9,7 +9,7 @@ use crate::world::grid::{BRUTE_FORCE_MAX, Grid, use_brute};
 
 /// Swarms up to this size get the exact minimum pair distance (through the grid, with a
 /// full scan in a step where no pair is within `MIN_DISTANCE_RANGE`); larger ones only
-/// consider pairs within `MIN_DISTANCE_RANGE` (documented in the README).
+/// consider pairs within `MIN_DISTANCE_RANGE` (documented in `docs/scenario-format.md`).
 const EXACT_MIN_DISTANCE_MAX: usize = 400;
 const MIN_DISTANCE_RANGE: f64 = 50.0;
 

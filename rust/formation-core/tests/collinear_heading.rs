@@ -1,4 +1,4 @@
-//! The collinear leader's orientation term after a hand-over for hindrance (README
+//! The collinear leader's orientation term after a hand-over for hindrance (`docs/controller.md`,
 //! "Leader hindrance", `rules.release_heading`), on runs of the sweep
 //! (`examples/obstacle_sweep.rs --controller collinear --kind wall`) where a wall lies
 //! across the line through the target at β_d = 0. With the term as printed, every leader

@@ -1,7 +1,7 @@
 //! Property-based fuzzing of the scenario parser and of stepping (issue 10): mutated
 //! preset texts (the seed corpus) must parse or fail with a message — never panic — and
 //! every scenario that parses must step under the analytic controller and arbitrary
-//! finite actions without a NaN. Case counts: `FUZZ_CASES` (CI default 64; the README
+//! finite actions without a NaN. Case counts: `FUZZ_CASES` (CI default 64; `docs/development.md`
 //! gives the long run).
 
 use std::path::PathBuf;

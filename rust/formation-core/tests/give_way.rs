@@ -1,4 +1,4 @@
-//! The rotational push giving way (README "Giving way"), on runs of the sweep that
+//! The rotational push giving way (`rules.give_way`, `docs/controller.md`), on runs of the sweep that
 //! collided or touched a wall with the pushes summed as printed.
 //!
 //! Robots following a boundary in opposite senses in larger swarms of the sweep

@@ -38,7 +38,7 @@ fn a_receding_target_does_not_keep_a_robot_circling_the_obstacle() {
 /// as that neighbour's own repulsion, and the swarm was driven into and through the U.
 /// The cases were drawn with every robot in r_α linked (`gabriel_links = false`), and
 /// reach the target so; with the Gabriel links two of them (88, 195: the target crosses
-/// the U and the swarm waits for it by or in the U) end short of it (README "Cooperative
+/// the U and the swarm waits for it by or in the U) end short of it (`docs/controller.md`, "Cooperative
 /// control"), but no robot enters a wall or touches another with either.
 #[test]
 fn shared_obstacle_terms_never_push_a_robot_through_a_wall() {

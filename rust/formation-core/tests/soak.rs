@@ -1,7 +1,7 @@
 //! Soak (issue 10): many steps of the randomized families under the analytic controller,
 //! episode after episode as in training — no NaN, no growth of resident memory after
 //! warm-up, and snapshots that resume bit-identically. `SOAK_STEPS` sets the length
-//! (CI default 1 000 000; the README gives the 10⁷-step command).
+//! (CI default 1 000 000; `docs/development.md` gives the 10⁷-step command).
 
 use formation_core::scenario::random::{Family, Split};
 use formation_core::{Action, Sim};

@@ -1,4 +1,4 @@
-//! An escape that goes nowhere ends (`controller/escape.rs`, README "Trap detection and
+//! An escape that goes nowhere ends (`controller/escape.rs`, `docs/controller.md`, `end_stalled_escapes`; "Trap detection and
 //! escape"), on a run of the sweep (`examples/obstacle_sweep.rs --kind u`, case 11).
 //!
 //! A V of 4 robots whose target starts behind a U's back wall and moves off west, past

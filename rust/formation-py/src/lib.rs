@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 
 /// mimalloc for every Rust allocation of the extension: a batch of thousands of tasks
 /// then sits in huge pages, packed, and steps some 20 % faster than on glibc malloc
-/// (README, Performance).
+/// (`docs/performance.md`).
 #[global_allocator]
 static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
 

@@ -228,7 +228,7 @@ impl PySimulator {
         Ok(out)
     }
 
-    /// Run metrics so far (see the README for each definition).
+    /// Run metrics so far (`docs/scenario-format.md` defines each).
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.sim.metrics;
         let d = PyDict::new(py);

@@ -27,7 +27,7 @@ pub struct AvoidParams {
     pub trap_speed: f64,
     /// How far (× r_β) an escaping robot keeps hold of the obstacle it follows.
     pub escape_reach: f64,
-    /// False (`options.literal_push`): every rotational term is summed, as (2.17) prints.
+    /// False (`rules.give_way` off): every rotational term is summed, as (2.17) prints.
     pub give_way: bool,
 }
 
@@ -141,7 +141,7 @@ pub fn avoid_obstacles_turning(
 /// direction to another obstacle in r_β no farther than `o`. That term is dropped and
 /// the other's, with the same sense, leads out of the corner; summed, the turns at a U's
 /// inner corner outweighed the walls' repulsion and an escaping robot touched a wall
-/// (README "Giving way").
+/// (`docs/controller.md`, `give_way`).
 fn rotates_into_another(world: &World, p: Vec2, o: usize, c_o: &Contact, rotate: Vec2, a: &AvoidParams) -> bool {
     let Some(rp) = a.rotation.as_ref().filter(|_| rotate != Vec2::zeros()) else {
         return false;

@@ -106,7 +106,7 @@ impl Law for CollinearLaw {
         // (sweep wall case 7: 14 hand-overs). After a hand-over for hindrance, until a
         // leader is past where it was handed on (`held_target`), the leader drops the term
         // within `TRAP_RANGE` r_β of an obstacle (at r_β itself it chattered); the first
-        // leader, and one passing beside the line (Fig. 3.25), keep it (README).
+        // leader, and one passing beside the line (Fig. 3.25), keep it (`docs/controller.md`, `release_heading`).
         let drop_heading = self.release_heading && self.nodes.hindrance_pending();
         self.nodes.control(world, gains, diag, u, |g, p, tv| {
             let k_l2 = if drop_heading && obstacle_within(world, p, TRAP_RANGE * g.obstacle_range) { 0.0 } else { g.heading_gain };

@@ -126,7 +126,7 @@ impl CooperativeLaw {
     /// attraction (d > r_α0) only between Gabriel-graph neighbours.
     /// With every robot in r_α attracting, a swarm squeezed below r_α0 gains neighbours
     /// (second neighbours inside r_α pull with up to k^2j (r_α − r_α0) each), so a dense
-    /// swarm is stabler than the lattice and large swarms contract and stall (README).
+    /// swarm is stabler than the lattice and large swarms contract and stall (`docs/controller.md`, `gabriel_links`).
     fn links(&mut self, world: &World, g: &CooperativeGains) {
         let thin = self.options.rules.gabriel_links.then_some(g.r_alpha0);
         self.hood.build_links(&world.est_pos, &world.alive, g.r_alpha, thin);

@@ -158,7 +158,7 @@ impl EscapeTracker {
     /// Bug2 hit-point rule with a moving goal): a target coming towards a robot waiting
     /// by a wall's end closed the distance by itself, ended each escape after a few
     /// metres, and Table 2.1, evaluated afresh, turned the robot back (the single-robot
-    /// law, README "Trap detection and escape").
+    /// law; `docs/controller.md`, `escape_traps`).
     #[allow(clippy::too_many_arguments)]
     pub fn observe_goal_from(&mut self, i: usize, t: f64, at: Vec2, goal: Vec2, err: impl Fn(Vec2) -> f64, speed: f64, near: bool, p: &TrapParams, c: f64) {
         self.observe_goal_in(i, t, at, true, goal, err, speed, near, p, c);

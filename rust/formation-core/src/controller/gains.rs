@@ -1,6 +1,6 @@
 //! Gains: flat structs of named `f64`s whose `Default` is the dissertation's table.
 //! `gains!` generates the struct, its defaults, the source symbol and meaning of every
-//! field (for the README and the `gains` action mode) and indexed access.
+//! field (for the docs' gains tables and the `gains` action mode) and indexed access.
 
 use crate::error::{CoreError, Result};
 

@@ -21,12 +21,12 @@ pub struct RotationParams {
     pub lambda_o: f64,
     /// true: Algorithm 2.1 as printed (fallback only on a negative discriminant).
     pub literal: bool,
-    /// `|f^top|` below this counts as a balance point (spec §1 [choice]).
+    /// `|f^top|` below this counts as a balance point (the reading of Algorithm 2.1).
     pub balance_eps: f64,
 }
 
 impl RotationParams {
-    /// The chapter-2 values of §2.4 (α_d = π/3 is the spec's [choice]).
+    /// The chapter-2 values of §2.4 (α_d = π/3: not given, a reading).
     pub const CHAPTER_2: RotationParams =
         RotationParams { alpha_d: std::f64::consts::FRAC_PI_3, c1: 0.7, c2: 3.8, lambda_o: 2.0, literal: false, balance_eps: 1e-6 };
 }
@@ -69,7 +69,9 @@ pub fn tangent(n_op: Vec2, c: f64) -> Vec2 {
 /// c = cos²α_d |f^top|² − (f^top·n^op)². If no positive root exists or the robot is at a
 /// balance point, the fallback `w = (1 + c_k)|f^top| + λ_o` with c_k from (2.27).
 ///
-/// [choice] (spec §1): unless `literal`, the fallback is also taken at a balance
+/// The reading of both profiles (`docs/controller.md`, readings): unless `literal` (the
+/// printed algorithm, kept for the test that shows it never frees a robot at a balance
+/// point), the fallback is also taken at a balance
 /// point (`|f^top| < balance_eps`, Fig. 2.3, where both roots are 0) and whenever the
 /// robot is `trapped` (see `controller::escape`): there the α_d root makes the robot
 /// peel off a concave wall at α_d and fall back into the trap, while the fallback's

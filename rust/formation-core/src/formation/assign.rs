@@ -102,7 +102,7 @@ pub fn settled_free_nodes(shape: NodeShape, active: &[bool], settled: &mut Vec<b
 /// No robot claims the node (see [`claim_nodes`]).
 pub const UNCLAIMED: u32 = u32::MAX;
 
-/// [choice] On the circle a robot within this many r_a of its free nearest node, whose
+/// `rules.ring_contention`: on the circle a robot within this many r_a of its free nearest node, whose
 /// predecessor is free too, moves up at once: case 2 drives a robot at the edge of r_a
 /// out of it, case 3 pulls it back, and it chatters there while the predecessor stays free.
 pub const MOVE_UP_BAND: f64 = 1.5;
@@ -128,7 +128,7 @@ pub fn claim_nodes(nearest: &[Option<(usize, f64)>], skip: usize, reach: f64, cl
 /// settled nodes ([`settled_free_nodes`]) while there are any, else the free nodes;
 /// never node 0.
 pub fn free_index(shape: NodeShape, nodes: &[Vec2], active: &[bool], settled: &[bool], free: &mut NodeIndex) {
-    // [choice] on the circle case 4 goes to the nearest of the nodes left free once the
+    // `rules.ring_contention` (empty `settled` without it): on the circle case 4 goes to the nearest of the nodes left free once the
     // holders have moved up (case 2): a hole nearer the leader runs round the ring as they
     // move up, away from a robot chasing it from outside, and settles at the chain's end.
     let ring = matches!(shape, NodeShape::Circle { .. });
@@ -171,7 +171,7 @@ pub fn goal(
     };
     let free_pred = |j: usize| predecessor(shape, n, j).filter(|&q| !active[q]);
     if dist <= r_a {
-        // [choice] on the circle and in the collinear formation, of two robots within r_a
+        // `rules.ring_contention` / `rules.crowd_at_target` (a `contest`): on the circle and in the collinear formation, of two robots within r_a
         // of one node the nearer holds it and the other goes on to the nearest free node
         // (case 4): both held it 20 m either side, kept apart by their repulsion, while
         // another node stayed free.
@@ -181,7 +181,7 @@ pub fn goal(
         }
         return free_pred(jm1).map_or(Goal::Hold(jm1), Goal::MoveUp);
     }
-    // [choice] a free node that a nearer robot within r_r of this one also goes to
+    // `rules.ring_contention`: a free node that a nearer robot within r_r of this one also goes to
     // counts as taken (case 4): both pulled to it, they stop where their repulsion
     // balances the pulls, both outside r_a, and neither ever takes it.
     let mine = contest.filter(|c| c.ring).is_none_or(|c| {
@@ -201,7 +201,7 @@ pub fn goal(
     }
 }
 
-/// Case 4 with one robot per free node ([choice]): a free node that a robot goes to in
+/// Case 4 with one robot per free node (`rules.ring_contention`): a free node that a robot goes to in
 /// case 2 or 3 stays its own, of the robots case 4 sends to one free node the nearest
 /// keeps it, and each other one in index order takes the nearest free node no robot goes
 /// to yet (or keeps its own when there is none). `chase` is scratch space, one per node.

@@ -3,9 +3,9 @@
 //! passes to the nearest-to-target robot that is neither, and the old leader becomes
 //! a free robot.
 //!
-//! "Hindered" ([choice], spec §2.4): an obstacle within r_β of the leader, and — when
-//! `stall_progress > 0` — less than `stall_progress` of progress towards its goal over
-//! the last `stall_window` seconds.
+//! "Hindered": an obstacle within r_β of the leader, as the algorithm prints, and — with
+//! `rules.hand_over_on_stall` (`stall_progress > 0`) — less than `stall_progress` of
+//! progress towards its goal over the last `stall_window` seconds.
 
 use serde::{Deserialize, Serialize};
 
@@ -57,7 +57,7 @@ pub struct LeaderState {
     held: Option<(Vec2, f64)>,
 }
 
-/// [choice] The stall window grows at most this many doublings.
+/// `rules.hand_over_on_stall`: the stall window grows at most this many doublings.
 const MAX_STREAK: u32 = 4;
 
 impl Default for LeaderState {
@@ -90,12 +90,12 @@ impl LeaderState {
     /// hindered now. `error(q)` is the leader's goal error were the target at `q`; `p_t`
     /// is where the target is; `near`: an obstacle is in r_β.
     ///
-    /// [choice] Progress over a window is measured towards where the target was when
+    /// `rules.hand_over_on_stall`: progress over a window is measured towards where the target was when
     /// the window began (the goal held still, as in the escape's leave rule): a target
     /// moving away as fast as a leader gets round an obstacle is not the leader's stall.
     /// A leader within `progress` of its goal is tracking it, never hindered.
     ///
-    /// [choice] Each hand-over for hindrance doubles the next leader's window (up to
+    /// `rules.hand_over_on_stall`: each hand-over for hindrance doubles the next leader's window (up to
     /// `MAX_STREAK` times) until a leader is `progress` closer to the target held at the
     /// last hand-over than the deposed leader was, or has had no obstacle in range for
     /// the longest window: when the new leader meets the same obstacle (a wall in the

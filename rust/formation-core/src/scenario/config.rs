@@ -559,12 +559,12 @@ pub struct OptionsConfig {
     #[serde(default = "default_escape_reach")]
     pub escape_reach: f64,
     /// `rules.cap_leader_speed`: the formation leader (ch. 3) keeps its speed below this
-    /// fraction of `robots.max_speed`.
+    /// fraction of `robots.max_speed` (without the rule it has no effect).
     #[serde(default = "default_leader_speed_fraction")]
     pub leader_speed_fraction: f64,
     /// `rules.hand_over_on_stall`: a leader with an obstacle in r_β is hindered only once
-    /// it has made less than this progress over `stall_window` seconds, m; 0 hands over
-    /// at the obstacle, as Algorithm 3.2 prints.
+    /// it has made less than this progress over `stall_window` seconds, m (0 hands over at
+    /// the obstacle, as Algorithm 3.2 prints; without the rule it has no effect).
     #[serde(default = "default_stall_progress")]
     pub stall_progress: f64,
     #[serde(default = "default_stall_window")]

@@ -166,6 +166,9 @@ fn expect_robots(path: &str, e: &ExpectConfig, set: &[usize], n: usize) -> Resul
     if let Some(r) = set.iter().find(|&&r| r >= n) {
         return Err(CoreError::bad_value(format!("{path}.robots"), r, format!("must list robot indices in 0..{n}")));
     }
+    if let Some((k, r)) = set.iter().enumerate().find(|(k, r)| set[..*k].contains(r)) {
+        return Err(CoreError::bad_value(format!("{path}.robots[{k}]"), r, "must list each robot once"));
+    }
     let others = set.iter().filter(|&&r| Some(r) != e.robot).count();
     let need = if matches!(e.quantity, Q::SpacingDeviation | Q::MinRobotDistance | Q::MaxRobotDistance) { 2 } else { 1 };
     if others < need {
