@@ -44,6 +44,8 @@ def cmd_run(a: argparse.Namespace) -> int:
     r = run_scenario(a.scenario, seed=a.seed, duration=a.duration, overrides=a.set, check=True)
     import json
 
+    from formation_env.reproduce import target_text
+
     sc = r.scenario
     print(f"{sc.name}: {r.steps} steps, {r.duration:g} s simulated, seed {r.seed}, controller {sc.controller}, {sc.profile} profile")
     print(format_metrics(r.metrics))
@@ -51,7 +53,8 @@ def cmd_run(a: argparse.Namespace) -> int:
     for e, why in zip(r.expectations, reasons):
         mark = "PASS" if e["pass"] else ("DEPARTS" if why else "FAIL")
         measured = "n/a" if e["measured"] is None else f"{e['measured']:.4g}"
-        print(f"  [{mark}] {e['claim']} — {e['measure']} = {measured}{_target(e)}")
+        target = f" (reported {target_text(e)})" if e.get("reported") is not None else ""
+        print(f"  [{mark}] {e['claim']} — {e['measure']} = {measured}{target}")
         if not e["pass"] and why:
             print(f"           why: {why}")
     if a.json:
@@ -67,16 +70,6 @@ def cmd_run(a: argparse.Namespace) -> int:
         print(f"{failed} of {len(r.expectations)} claims fail", file=sys.stderr)
         return 1
     return 0
-
-
-def _target(e: dict) -> str:
-    """", reported 70 ± 10 s" for a claim with the source's number; "" otherwise."""
-    if e.get("reported") is None:
-        return ""
-    unit = f" {e['unit']}" if e["unit"] else ""
-    x, t = e["reported"], e["tolerance"]
-    return {"about": f" (reported {x:g} ± {t:g}{unit})", "at_most": f" (reported at most {x:g}{unit}, +{t:g})",
-            "at_least": f" (reported at least {x:g}{unit}, −{t:g})"}[e["compare"]]
 
 
 def cmd_reproduce(a: argparse.Namespace) -> int:

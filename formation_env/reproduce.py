@@ -158,7 +158,7 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
-def _target(o: dict) -> str:
+def target_text(o: dict) -> str:
     """The claim's target: the reported number with its tolerance, or the explicit bound."""
     unit = f" {o['unit']}" if o["unit"] else ""
     if o["reported"] is None:
@@ -167,9 +167,10 @@ def _target(o: dict) -> str:
             return f"[{lo:g}, {hi:g}]{unit}"
         return (f"≥ {lo:g}" if lo is not None else f"≤ {hi:g}") + unit
     x, t = o["reported"], o["tolerance"]
-    sign = {"about": "±", "at_most": "≤ +", "at_least": "≥ −"}[o["compare"]]
-    word = {"about": "", "at_most": "at most ", "at_least": "at least "}[o["compare"]]
-    return f"{word}{x:g}{unit} ({sign}{t:g})" if o["compare"] != "about" else f"{x:g} ± {t:g}{unit}"
+    if o["compare"] == "about":
+        return f"{x:g} ± {t:.3g}{unit}"
+    word, sign = ("at most", "+") if o["compare"] == "at_most" else ("at least", "−")
+    return f"{word} {x:g}{unit} ({sign}{t:.3g})"
 
 
 def _measured(c: ClaimRate) -> str:
@@ -229,7 +230,7 @@ def experiment_section(e: Experiment, ablation: Mapping[str, VariantResult] | No
     first = next(iter(e.profiles.values()))
     for i, c in enumerate(first.claims):
         o = c.outcome
-        row = f"| {_cell(o['claim'])} ({_cell(o['source'])}) | {_target(o)} |"
+        row = f"| {_cell(o['claim'])} ({_cell(o['source'])}) | {target_text(o)} |"
         for r in e.profiles.values():
             ci = r.claims[i]
             row += f" {_measured(ci)} | {_rate(ci)} |"

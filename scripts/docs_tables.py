@@ -55,19 +55,11 @@ def ablation() -> str:
     return "\n".join(rows)
 
 
-def _tolerance(e: dict, unit: str, tol: float) -> str:
-    u = f" {unit}" if unit else ""
-    x = e["reported"]
-    return {"about": f"{x:g} ± {tol:.3g}{u}", "at_most": f"≤ {x:g}{u} (+{tol:.3g})", "at_least": f"≥ {x:g}{u} (−{tol:.3g})"}[e["compare"]]
-
-
 def claim_tables() -> tuple[str, str]:
     """The summary per profile and, per experiment, every claim with its pass rates."""
     import formation_env as fe
-    from formation_env.reproduce import TOLERANCE_RULE  # noqa: F401  (the rule the tables follow)
-
+    from formation_env.reproduce import target_text
     presets = json.loads(RATES.read_text(encoding="utf-8"))["presets"]
-    units = {"first_time_below": "s", "first_time_above": "s", "last_time_above": "s", "last_time_below": "s", "first_change": "s"}
     summary = {p: {"claims": 0, "holds": 0, "experiments": 0} for p in PROFILES}
     body = []
     for name, d in presets.items():
@@ -78,9 +70,7 @@ def claim_tables() -> tuple[str, str]:
         body += [f"### {name}", "", f"{sc.description}", "", f"`{sc.controller}`, {seeds}.", "",
                  "| claim | source | reported | dissertation | robust |", "|---|---|---|---:|---:|"]
         whys = []
-        for i, e in enumerate(claims):
-            unit = units.get(e["stat"]) or _unit(e)
-            tol = max(_floor(unit), (0.1 if unit else 0.0) * abs(e["reported"]))
+        for i, (e, (unit, tol)) in enumerate(zip(claims, sc.claim_tolerances)):
             cells = []
             for p in PROFILES:
                 n = d[p]["claims"][i][1]
@@ -88,7 +78,8 @@ def claim_tables() -> tuple[str, str]:
                 why = (e.get("departs") or {}).get(p)
                 if why:
                     whys.append(f"- *{e['claim']}*, {p}: {why}")
-            body.append(f"| {e['claim']} | {e['source']} | {_tolerance(e, unit, tol)} | {cells[0]} | {cells[1]} |")
+            target = target_text({"reported": e["reported"], "compare": e["compare"], "tolerance": tol, "unit": unit})
+            body.append(f"| {e['claim']} | {e['source']} | {target} | {cells[0]} | {cells[1]} |")
         for p in PROFILES:
             counts = [n for _, n in d[p]["claims"]]
             summary[p]["claims"] += len(counts)
@@ -104,24 +95,6 @@ def claim_tables() -> tuple[str, str]:
     return "\n".join(head), "\n".join(body).rstrip()
 
 
-def _unit(e: dict) -> str:
-    q = e["quantity"]
-    if e["stat"] == "changes":
-        return ""
-    if q in ("max_speed", "robot_speed", "target_relative_speed"):
-        return "m/s"
-    if q in ("heading_error", "line_angle"):
-        return "rad"
-    if q in ("leader", "group_size", "groups", "free_robots", "member", "rotation_direction", "collisions", "penetrations",
-             "node_assignment", "reached", "link_components"):
-        return ""
-    return "m"
-
-
-def _floor(unit: str) -> float:
-    return {"s": 10.0, "m": 2.0, "m/s": 0.1, "rad": 0.05}.get(unit, 0.0)
-
-
 def fill(text: str, tables: dict[str, str], doc: str) -> str:
     for name, table in tables.items():
         pattern = re.compile(rf"(<!-- {name} -->\n)(?:.*?\n)?(<!-- /{name} -->)", re.S)
@@ -132,13 +105,7 @@ def fill(text: str, tables: dict[str, str], doc: str) -> str:
 
 
 def render(text: str) -> str:
-    tables = {f"gains:{c}": gains(c) for c in CONTROLLERS} | {"ablation": ablation()}
-    for name, table in tables.items():
-        pattern = re.compile(rf"(<!-- {name} -->\n)(?:.*?\n)?(<!-- /{name} -->)", re.S)
-        if not pattern.search(text):
-            raise SystemExit(f"{DOC.name} lacks the <!-- {name} --> markers")
-        text = pattern.sub(lambda m: m.group(1) + table + "\n" + m.group(2), text)
-    return text
+    return fill(text, {f"gains:{c}": gains(c) for c in CONTROLLERS} | {"ablation": ablation()}, DOC.name)
 
 
 if __name__ == "__main__":

@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from typing import Any, Mapping
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.envs.registration import EnvSpec
 from gymnasium.error import ResetNeeded
 
 from formation_env._core import Scenario, StateError, Task
 from formation_env.envs import spec as S
 
 
-class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
+class FormationEnv(S.JsonableSpec, gym.Env[np.ndarray, np.ndarray]):
     """
     ## Description
 
@@ -109,7 +107,6 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
     """
 
     metadata: dict[str, Any] = {"render_modes": S.render_modes(), "render_fps": 10}
-    _spec: EnvSpec | None = None
 
     def __init__(
         self,
@@ -141,19 +138,6 @@ class FormationEnv(gym.Env[np.ndarray, np.ndarray]):
         self.metadata = {**self.metadata, "render_fps": max(1, round(1.0 / self._task.dt))}
         self._seeded = False
         self._window: Any = None
-
-    @property
-    def spec(self) -> EnvSpec | None:
-        """The registry spec (None if made directly); a Scenario in its kwargs is kept as its TOML text."""
-        return self._spec
-
-    @spec.setter
-    def spec(self, value: EnvSpec | None) -> None:
-        # A Scenario object in the kwargs is kept as its TOML text, so `spec.to_json()` works
-        # and `gym.make(spec)` rebuilds the same env.
-        if value is not None and isinstance(value.kwargs.get("scenario"), Scenario):
-            value = dataclasses.replace(value, kwargs={**value.kwargs, "scenario": S.jsonable_scenario(value.kwargs["scenario"])})
-        self._spec = value
 
     @property
     def task(self) -> Task:

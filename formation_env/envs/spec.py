@@ -3,12 +3,14 @@ the spaces, the info keys, and seeding a native episode stream from ``np_random`
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import warnings
 from typing import Any, Mapping
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
 from formation_env._core import OBS_LIMIT, Scenario, TaskSpec, families, reward_terms
 from formation_env.scenario import load_scenario
@@ -50,6 +52,24 @@ def jsonable_scenario(scenario: Any) -> Any:
     if isinstance(scenario, Scenario):
         return {"toml": scenario.text, "source": scenario.source}
     return scenario
+
+
+class JsonableSpec:
+    """Mixin of the envs: `spec` keeps a Scenario object of its kwargs as its TOML text,
+    so `spec.to_json()` works and `gym.make(spec)` rebuilds the same env."""
+
+    _spec: EnvSpec | None = None
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        """The registry spec (None if made directly); a Scenario in its kwargs is kept as its TOML text."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        if value is not None and isinstance(value.kwargs.get("scenario"), Scenario):
+            value = dataclasses.replace(value, kwargs={**value.kwargs, "scenario": jsonable_scenario(value.kwargs["scenario"])})
+        self._spec = value
 
 
 def task_spec(

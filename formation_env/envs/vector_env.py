@@ -4,12 +4,10 @@ to a ``SyncVectorEnv`` of the same envs with the same seeds, infos included."""
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from typing import Any
 
 import numpy as np
-from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -20,26 +18,13 @@ from formation_env.envs import spec as S
 _MODES = (AutoresetMode.SAME_STEP, AutoresetMode.DISABLED)
 
 
-class FormationVectorEnv(VectorEnv):
+class FormationVectorEnv(S.JsonableSpec, VectorEnv):
     """Arguments as :class:`FormationEnv`, plus ``num_envs``, ``max_episode_steps``,
     ``autoreset_mode`` (``SAME_STEP``, the default, or ``DISABLED`` with
     ``reset(options={"reset_mask": mask})``) and ``copy`` (return fresh arrays; False
     returns the internal buffers, overwritten by the next step)."""
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.SAME_STEP}
-    _spec: EnvSpec | None = None
-
-    @property
-    def spec(self) -> EnvSpec | None:
-        """The registry spec (None if made directly); a Scenario in its kwargs is kept as its TOML text."""
-        return self._spec
-
-    @spec.setter
-    def spec(self, value: EnvSpec | None) -> None:
-        # As FormationEnv: a Scenario object in the kwargs is kept as its TOML text.
-        if value is not None and isinstance(value.kwargs.get("scenario"), Scenario):
-            value = dataclasses.replace(value, kwargs={**value.kwargs, "scenario": S.jsonable_scenario(value.kwargs["scenario"])})
-        self._spec = value
 
     def __init__(
         self,

@@ -74,6 +74,13 @@ impl PyScenario {
         let r = self.cfg.options.rules();
         scenario::Rules::NAMES.iter().map(|n| (*n, r.get(n).expect("a rule's own name"))).collect()
     }
+    /// Per `[[expect]]` claim: the unit of its statistic ("s", "m", "m/s", "rad" or "" for
+    /// a count) and the tolerance of its reported number (None for explicit bounds).
+    #[getter]
+    fn claim_tolerances(&self) -> Vec<(&'static str, Option<f64>)> {
+        use formation_core::expect::{tolerance, unit};
+        self.cfg.expect.iter().map(|e| (unit(e).symbol(), e.reported.map(|x| tolerance(x, unit(e))))).collect()
+    }
     /// The run depends on the seed: random starts (`robots.spawn`) or sensing noise.
     #[getter]
     fn seed_dependent(&self) -> bool {

@@ -13,7 +13,7 @@ use crate::error::{CoreError, Result};
 use crate::field::adaptive_link::{Adaptation, AdaptiveParams, adapt, adaptive_link, desired_spacing};
 use crate::field::attract_target::{capped_linear_unit, track};
 use crate::field::link_neighbours::{away_from, damped};
-use crate::field::pass_gap::{Sides, through_gap};
+use crate::field::pass_gap::repel_obstacles;
 use crate::field::repel::repel;
 use crate::gains;
 use crate::math::Vec2;
@@ -153,22 +153,8 @@ impl Law for AdaptiveLaw {
             let ai = adapt(a.r_alpha_k, &g.params());
             let mut ui = Vec2::zeros();
             // (4.15)–(4.17): repulsion and damping of every obstacle within r_β.
-            let (mut f_o, mut sides) = (Vec2::zeros(), Sides::default());
-            let look = if self.pass_gaps { GAP_LOOK * g.r_beta } else { g.r_beta };
-            for o in world.obstacles_near(p[i], look) {
-                let (obs, c) = (&world.spec.obstacles[o], world.contact(o, p[i]));
-                if c.clearance <= g.r_beta {
-                    f_o += repel(c.clearance, c.normal, g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear);
-                    ui -= (v[i] - obs.velocity) * g.obstacle_damping;
-                }
-                if c.clearance <= look {
-                    sides.add(c.normal, c.clearance);
-                }
-            }
-            ui += match target {
-                Some((pt, _, _)) if self.pass_gaps => through_gap(f_o, pt - p[i], &sides, gap_floor(world)),
-                _ => f_o,
-            };
+            let goal = target.map(|(pt, _, _)| pt - p[i]);
+            repel_obstacles(world, p[i], v[i], g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear, g.obstacle_damping, self.pass_gaps, goal, &mut ui);
             // (4.19)–(4.21): adaptive links to the neighbours within r_α.
             for &j in self.hood.of(i) {
                 let j = j as usize;
@@ -200,16 +186,6 @@ impl Law for AdaptiveLaw {
         diag.formation_error = spacing_error(&world.pos, &world.alive, &self.hood, r_des, |_, _| true);
         track_centroid(world, diag, self.reach_tolerance);
     }
-}
-
-/// `rules.pass_gaps` looks for the other side of a gap this many r_β out: a robot that
-/// stops in front of one wall's end at r_β has the other end just beyond r_β.
-pub const GAP_LOOK: f64 = 1.5;
-
-/// `rules.pass_gaps` keeps the full repulsion within this clearance: the collision
-/// distance, two robot radii (a robot touching a wall end is pushed off it as printed).
-pub fn gap_floor(world: &World) -> f64 {
-    2.0 * world.spec.robot_radius
 }
 
 /// Tracking diagnostics of a swarm that follows one target with its centroid (true

@@ -7,15 +7,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::adaptive::{GAP_LOOK, gap_floor};
 use super::gains::RobotGains;
 use super::swarm::{Neighbourhood, centroid, first_alive, spacing_error};
 use super::{Diagnostics, GainSet, Law, Role};
 use crate::error::{CoreError, Result};
 use crate::field::attract_target::{capped_linear_unit, track};
 use crate::field::link_neighbours::{away_from, damped, link, link_repulsion};
-use crate::field::pass_gap::{Sides, through_gap};
-use crate::field::repel::repel;
+use crate::field::pass_gap::repel_obstacles;
 use crate::formation::energy::{Membership, MembershipInput};
 use crate::formation::groups::Groups;
 use crate::formation::split::SplitParams;
@@ -148,23 +146,8 @@ impl Law for SensorNetworkLaw {
                 };
             }
             // Obstacle repulsion with damping (5.17); `rules.pass_gaps` at a gap's mouth.
-            let (mut f_o, mut sides) = (Vec2::zeros(), Sides::default());
-            let look = if self.pass_gaps { GAP_LOOK * g.r_beta } else { g.r_beta };
-            for o in world.obstacles_near(p[i], look) {
-                let (obs, c) = (&world.spec.obstacles[o], world.contact(o, p[i]));
-                if c.clearance <= g.r_beta {
-                    f_o += repel(c.clearance, c.normal, g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear);
-                    ui -= (v[i] - obs.velocity) * g.obstacle_damping;
-                }
-                if c.clearance <= look {
-                    sides.add(c.normal, c.clearance);
-                }
-            }
             let goal = (gi >= 0 && world.targets[gi as usize].present).then(|| world.est_target_pos[gi as usize] - p[i]);
-            ui += match goal {
-                Some(d) if self.pass_gaps => through_gap(f_o, d, &sides, gap_floor(world)),
-                _ => f_o,
-            };
+            repel_obstacles(world, p[i], v[i], g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear, g.obstacle_damping, self.pass_gaps, goal, &mut ui);
             if gi >= 0 && self.groups.present[gi as usize] && world.targets[gi as usize].present {
                 let k = gi as usize;
                 // (5.11): free sensors are pulled towards their virtual leader.

@@ -81,7 +81,6 @@ macro_rules! formation_node_gains {
                     c1: $g.rotation_scale_aligned,
                     c2: $g.rotation_scale_opposed,
                     lambda_o: $g.rotation_offset,
-                    literal: false,
                     balance_eps: RotationParams::CHAPTER_2.balance_eps,
                 }),
                 rule: o.rule,

@@ -55,7 +55,6 @@ impl SingleGains {
                 c1: self.rotation_scale_aligned,
                 c2: self.rotation_scale_opposed,
                 lambda_o: self.rotation_offset,
-                literal: false,
                 balance_eps: RotationParams::CHAPTER_2.balance_eps,
             }),
             rule: o.rule,

@@ -5,7 +5,9 @@
 //! dropping the repulsion's component against the goal, while keeping the sideways part
 //! that centres the robot in the gap, lets the pull carry it through.
 
+use crate::field::repel::repel;
 use crate::math::Vec2;
+use crate::world::World;
 
 /// The obstacles in range of one robot, as far as the rule needs them: a few unit normals
 /// (on the stack) and the smallest clearance.
@@ -54,6 +56,36 @@ pub fn through_gap(f: Vec2, goal: Vec2, sides: &Sides, floor: f64) -> Vec2 {
     let g = goal / len;
     let back = f.dot(&g);
     if back < 0.0 { f - g * back } else { f }
+}
+
+/// `rules.pass_gaps` looks for the other side of a gap this many r_β out: a robot that
+/// stops in front of one wall's end at r_β has the other end just beyond r_β.
+pub const GAP_LOOK: f64 = 1.5;
+
+/// Adds to `u` the repulsion-only obstacle term of a robot at sensed `(p, v)`,
+/// (4.15)–(4.17) and (5.17): `Σ_{o∈N^β} f^o(ρ) − k_v (v − v_o)` with `f^o` of (2.20)'s
+/// shape (gains `k1`, `k2`, `k_v`, range `r_beta`). With `pass_gaps` and a goal at `goal`
+/// (relative to p), the summed repulsion goes through [`through_gap`], outside the
+/// collision distance.
+#[allow(clippy::too_many_arguments)]
+pub fn repel_obstacles(world: &World, p: Vec2, v: Vec2, r_beta: f64, k1: f64, k2: f64, k_v: f64, pass_gaps: bool, goal: Option<Vec2>, u: &mut Vec2) {
+    let (mut f_o, mut sides) = (Vec2::zeros(), Sides::default());
+    let look = if pass_gaps { GAP_LOOK * r_beta } else { r_beta };
+    for o in world.obstacles_near(p, look) {
+        let (obs, c) = (&world.spec.obstacles[o], world.contact(o, p));
+        if c.clearance <= r_beta {
+            f_o += repel(c.clearance, c.normal, r_beta, k1, k2);
+            *u -= (v - obs.velocity) * k_v;
+        }
+        if c.clearance <= look {
+            sides.add(c.normal, c.clearance);
+        }
+    }
+    // The collision distance, two robot radii: a robot touching a wall end is pushed off it as printed.
+    *u += match goal {
+        Some(g) if pass_gaps => through_gap(f_o, g, &sides, 2.0 * world.spec.robot_radius),
+        _ => f_o,
+    };
 }
 
 #[cfg(test)]

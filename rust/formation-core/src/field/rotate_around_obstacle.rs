@@ -19,16 +19,13 @@ pub struct RotationParams {
     pub c2: f64,
     /// λ_o of Algorithm 2.1: the fallback magnitude when `f^top` vanishes (Fig. 2.3).
     pub lambda_o: f64,
-    /// true: Algorithm 2.1 as printed (fallback only on a negative discriminant).
-    pub literal: bool,
     /// `|f^top|` below this counts as a balance point (the reading of Algorithm 2.1).
     pub balance_eps: f64,
 }
 
 impl RotationParams {
     /// The chapter-2 values of §2.4 (α_d = π/3: not given, a reading).
-    pub const CHAPTER_2: RotationParams =
-        RotationParams { alpha_d: std::f64::consts::FRAC_PI_3, c1: 0.7, c2: 3.8, lambda_o: 2.0, literal: false, balance_eps: 1e-6 };
+    pub const CHAPTER_2: RotationParams = RotationParams { alpha_d: std::f64::consts::FRAC_PI_3, c1: 0.7, c2: 3.8, lambda_o: 2.0, balance_eps: 1e-6 };
 }
 
 /// Table 2.1 / (2.28)–(2.29) as one sign: A = robot, B = target now, C = target at
@@ -69,10 +66,8 @@ pub fn tangent(n_op: Vec2, c: f64) -> Vec2 {
 /// c = cos²α_d |f^top|² − (f^top·n^op)². If no positive root exists or the robot is at a
 /// balance point, the fallback `w = (1 + c_k)|f^top| + λ_o` with c_k from (2.27).
 ///
-/// The reading of both profiles (`docs/controller.md`, readings): unless `literal` (the
-/// printed algorithm, kept for the test that shows it never frees a robot at a balance
-/// point), the fallback is also taken at a balance
-/// point (`|f^top| < balance_eps`, Fig. 2.3, where both roots are 0) and whenever the
+/// The reading of both profiles (`docs/controller.md`, readings): the fallback is also
+/// taken at a balance point (`|f^top| < balance_eps`, Fig. 2.3, where both roots are 0) and whenever the
 /// robot is `trapped` (see `controller::escape`): there the α_d root makes the robot
 /// peel off a concave wall at α_d and fall back into the trap, while the fallback's
 /// `(1 + c_k)|f^top|` outweighs the attraction along `n^or`. A non-positive first root
@@ -85,7 +80,7 @@ pub fn magnitude(f_top: Vec2, n_op: Vec2, n_or: Vec2, p: &RotationParams, trappe
         let ck = if f_top.dot(&n_or) > 0.0 { p.c1 } else { p.c2 };
         (1.0 + ck) * f_top.norm() + p.lambda_o
     };
-    if !p.literal && (trapped || f_top.norm() < p.balance_eps) {
+    if trapped || f_top.norm() < p.balance_eps {
         return fallback();
     }
     let cos2 = p.alpha_d.cos().powi(2);
@@ -98,13 +93,7 @@ pub fn magnitude(f_top: Vec2, n_op: Vec2, n_or: Vec2, p: &RotationParams, trappe
     }
     let root = disc.sqrt();
     let w1 = (-b + root) / (2.0 * a);
-    if w1 > 0.0 {
-        w1
-    } else if p.literal {
-        (-b - root) / (2.0 * a)
-    } else {
-        0.0
-    }
+    if w1 > 0.0 { w1 } else { 0.0 }
 }
 
 /// What one obstacle contributes to a robot's control (2.17) besides damping.
@@ -184,8 +173,14 @@ mod tests {
     fn balance_point_gets_lambda_o() {
         let w = magnitude(Vec2::zeros(), vec2(1.0, 0.0), vec2(0.0, -1.0), &P, true);
         assert!((w - P.lambda_o).abs() < 1e-12);
-        let lit = RotationParams { literal: true, ..P };
-        assert_eq!(magnitude(Vec2::zeros(), vec2(1.0, 0.0), vec2(0.0, -1.0), &lit, true), 0.0, "printed algorithm: roots are 0");
+        // As printed the fallback needs a negative discriminant, which (2.26) never has
+        // (n^op ⟂ n^or): at the balance point both roots are 0 and the robot stays.
+        let (n_op, n_or) = (vec2(1.0, 0.0), vec2(0.0, -1.0));
+        for f_top in [Vec2::zeros(), vec2(3.0, 1.0), vec2(-2.0, 5.0)] {
+            let cos2 = P.alpha_d.cos().powi(2);
+            let (b, c) = (2.0 * cos2 * f_top.dot(&n_or), cos2 * f_top.norm_squared() - f_top.dot(&n_op).powi(2));
+            assert!(b * b - 4.0 * cos2 * c >= -1e-12, "the discriminant is never negative");
+        }
     }
 
     #[test]
