@@ -4,6 +4,7 @@ its initial conditions that proves two policies were given the same episode."""
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 from typing import Any
 
@@ -25,11 +26,16 @@ METRICS = {
 
 def fingerprint(env: Any) -> str:
     """SHA-256 of the episode's generated scenario (course, targets' paths, spawn box,
-    seed) and its true initial robot and target states."""
+    seed; not the analytic controller's profile) and its true initial robot and target
+    states."""
     task = env.unwrapped.task if hasattr(env, "unwrapped") else env.task
     sim = task.simulator()
     h = hashlib.sha256()
-    h.update(task.scenario.to_json().encode())
+    scenario = json.loads(task.scenario.to_json())
+    # The controller's profile and rules are the policy, not the episode.
+    for key in ("profile", "rules"):
+        scenario["options"].pop(key, None)
+    h.update(json.dumps(scenario, sort_keys=True).encode())
     for a in (sim.positions, sim.velocities, sim.target_positions, sim.target_velocities):
         h.update(np.ascontiguousarray(a, np.float64).tobytes())
     return h.hexdigest()

@@ -23,9 +23,11 @@ class EvalPolicy:
     kind: str  # "single" (FormationEnv) or "parallel" (FormationParallelEnv)
     env_kwargs: dict[str, Any]
     action_repeat: int = 1
+    #: The held-out episodes it is evaluated on: ``"eval"`` or ``"hard"``.
+    split: str = "eval"
 
     def make_env(self) -> Any:
-        kw = {**self.env_kwargs, "split": "eval"}
+        kw = {**self.env_kwargs, "split": self.split}
         if self.kind == "parallel":
             return fe.FormationParallelEnv(**kw)
         return fe.FormationEnv(**kw)
@@ -59,10 +61,21 @@ class AnalyticPolicy(EvalPolicy):
         return pol(obs)
 
 
+class ZeroPolicy(EvalPolicy):
+    """No acceleration at all (``acceleration`` mode, zeros): the score's zero point."""
+
+    def __init__(self, scenario: str, name: str = "zero action", **options: Any) -> None:
+        self.name, self.kind = name, "single"
+        self.env_kwargs = {"scenario": scenario, "action_mode": "acceleration", **options}
+
+    def decide(self, env: Any, obs: Any) -> Any:
+        return np.zeros(env.action_space.shape, np.float32)
+
+
 class SB3Policy(EvalPolicy):
     """A ``train_sb3`` run: its ``policy.pt`` acting deterministically."""
 
-    def __init__(self, model_dir: str | Path, name: str | None = None) -> None:
+    def __init__(self, model_dir: str | Path, name: str | None = None, robots: int | None = None) -> None:
         from stable_baselines3.common.policies import ActorCriticPolicy
         from stable_baselines3.sac.policies import SACPolicy
 
@@ -72,6 +85,8 @@ class SB3Policy(EvalPolicy):
         self.name = name or f"{cfg['algo'].upper()} {cfg['env']['action_mode']} ({Path(model_dir).name})"
         self.kind = "single"
         self.env_kwargs = {k: v for k, v in cfg["env"].items() if k != "split"}
+        if robots is not None and robots != self.env_kwargs.get("robots", robots):
+            raise ValueError(f"{model_dir}: one policy for the swarm acts on {self.env_kwargs['robots']} robots only, not {robots}")
         self.action_repeat = int(cfg["action_repeat"])
 
     def decide(self, env: Any, obs: Any) -> Any:
@@ -80,16 +95,22 @@ class SB3Policy(EvalPolicy):
 
 
 class TorchRLPolicy(EvalPolicy):
-    """A ``train_torchrl`` run: the shared per-robot actor's deterministic action."""
+    """A ``train_torchrl`` run: the shared per-robot actor's deterministic action.
+    ``robots`` runs it on another swarm size than in training (the actor is shared, so
+    the same weights act for any number of robots)."""
 
-    def __init__(self, model_dir: str | Path, name: str | None = None) -> None:
+    def __init__(self, model_dir: str | Path, name: str | None = None, robots: int | None = None) -> None:
         from baselines.torchrl_model import load_actor
 
         cfg = read_config(model_dir)
+        if robots is not None:
+            cfg = {**cfg, "net": {**cfg["net"], "n_agents": int(robots)}}
         self.actor = load_actor(Path(model_dir), cfg)
         self.name = name or f"{cfg['algo'].upper()} {cfg['env']['action_mode']} ({Path(model_dir).name})"
         self.kind = "parallel"
         self.env_kwargs = {k: v for k, v in cfg["env"].items() if k != "split"}
+        if robots is not None:
+            self.env_kwargs["robots"] = int(robots)
         self.action_repeat = int(cfg.get("action_repeat", 1))
 
     def decide(self, env: Any, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -104,11 +125,11 @@ class TorchRLPolicy(EvalPolicy):
         return {a: u[index[a]] for a in env.agents}
 
 
-def load_policy(model_dir: str | Path, name: str | None = None) -> EvalPolicy:
+def load_policy(model_dir: str | Path, name: str | None = None, robots: int | None = None) -> EvalPolicy:
     """The policy of a training run folder, by its ``config.json``."""
     trainer = read_config(model_dir)["trainer"]
     if trainer == "sb3":
-        return SB3Policy(model_dir, name)
+        return SB3Policy(model_dir, name, robots)
     if trainer == "torchrl":
-        return TorchRLPolicy(model_dir, name)
+        return TorchRLPolicy(model_dir, name, robots)
     raise ValueError(f"{model_dir}: unknown trainer {trainer!r} in config.json")

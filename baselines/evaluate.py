@@ -4,7 +4,7 @@ paths, checked by fingerprint), with 95% percentile-bootstrap intervals and pair
 differences learned − analytic.
 
     python -m baselines.evaluate --family cooperative --seeds 100 \
-        --models baselines/models/ppo_coop_gains --out out/eval_coop
+        --models baselines/models/ppo_cooperative_gains_s0 --out out/eval_coop
 
 Writes ``results.md`` (the tables), ``episodes.csv`` (one row per policy and seed),
 ``results.png`` (the plot) and prints the tables.

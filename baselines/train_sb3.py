@@ -35,7 +35,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--family", default="cooperative", choices=families(),
                    help="randomized task family (train split)")
-    p.add_argument("--mode", default="gains", choices=["gains", "residual"], help="action mode")
+    p.add_argument("--mode", default="gains", choices=["gains", "residual", "acceleration"],
+                   help="action mode: tune the gains, correct the controller, or replace it (from scratch)")
     p.add_argument("--algo", default="ppo", choices=list(ALGOS))
     p.add_argument("--steps", type=int, default=1_000_000, help="simulator steps (all envs together)")
     p.add_argument("--n-envs", type=int, default=16)

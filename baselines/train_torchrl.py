@@ -38,7 +38,7 @@ from formation_env._core import families
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--family", default="cooperative", choices=families(), help="randomized task family (train split)")
-    p.add_argument("--mode", default="gains", choices=["gains", "residual"])
+    p.add_argument("--mode", default="gains", choices=["gains", "residual", "acceleration"])
     p.add_argument("--algo", default="mappo", choices=["mappo", "ippo"])
     p.add_argument("--env", default="native", choices=["native", "pettingzoo"])
     p.add_argument("--frames", type=int, default=1_000_000, help="simulator steps (all envs together)")

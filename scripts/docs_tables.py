@@ -2,7 +2,9 @@
 """Regenerates the tables of docs/ that come from the code or from measured data, between
 `<!-- NAME -->` markers: the gains tables of controller.md (from the controllers'
 defaults), its ablation table and the claim tables of reproduction.md (from the presets
-and tests/data/pass_rates.json, which `formation-env reproduce --rates` writes).
+and tests/data/pass_rates.json, which `formation-env reproduce --rates` writes), and the
+benchmark tables of baselines.md (from baselines/results/summary.json, which
+`python -m baselines.benchmark` writes).
 `tests/test_docs.py` fails when they are stale."""
 
 from __future__ import annotations
@@ -20,6 +22,11 @@ CONTROLLERS = ["single", "shape", "collinear", "cooperative", "adaptive", "senso
 DOC = ROOT / "docs" / "controller.md"
 REPRO = ROOT / "docs" / "reproduction.md"
 README = ROOT / "README.md"
+BASELINES = ROOT / "docs" / "baselines.md"
+BENCH = ROOT / "baselines" / "results" / "summary.json"
+#: The benchmark's rows in the docs' column order (the dissertation profile is the reference).
+BENCH_ROWS = ("analytic (robust)", "PPO gains", "PPO residual", "PPO acceleration", "MAPPO gains")
+CONDITIONS = {"held_out": "held-out", "more_robots": "1.5× robots", "hard": "hard split"}
 RATES = ROOT / "tests" / "data" / "pass_rates.json"
 PROFILES = ("dissertation", "robust")
 
@@ -95,6 +102,50 @@ def claim_tables() -> tuple[str, str]:
     return "\n".join(head), "\n".join(body).rstrip()
 
 
+def ci(v: list[float] | None, digits: int = 2) -> str:
+    return "–" if v is None else f"{v[0]:.{digits}f} [{v[1]:.{digits}f}, {v[2]:.{digits}f}]"
+
+
+def seeds_of(cond: dict, row: str) -> list[str]:
+    """The policies of a benchmark row ("PPO gains s0", ...), references as themselves."""
+    return sorted(n for n in cond if n == row or (n.rpartition(" s")[0] == row and n.rpartition(" s")[2].isdigit()))
+
+
+def benchmark_tables() -> dict[str, str]:
+    """From baselines/results/summary.json: held-out scores and success per family, the
+    generalization scores, and the aggregates across families."""
+    data = json.loads(BENCH.read_text(encoding="utf-8"))
+    fams = data["families"]
+    head = "| family | " + " | ".join(BENCH_ROWS) + " |\n" + "|---" * (len(BENCH_ROWS) + 1) + "|"
+    score, success = [head], ["| family | analytic (dissertation) | " + " | ".join(BENCH_ROWS) + " |",
+                              "|---" * (len(BENCH_ROWS) + 2) + "|"]
+    for fam, conds in fams.items():
+        held = conds["held_out"]
+        score.append(f"| `{fam}` | " + " | ".join(ci(held["rows"][r]["score"]) if r in held["rows"] else "" for r in
+                                                  BENCH_ROWS) + " |")
+        cells = [" / ".join(f"{held[n]['success'][0]:.2f}" for n in seeds_of(held, r)) for r in ("analytic (dissertation)", *BENCH_ROWS)]
+        success.append(f"| `{fam}` | " + " | ".join(cells) + " |")
+    gen = ["| family | row | " + " | ".join(CONDITIONS.values()) + " |", "|---|---|---|---|---|"]
+    for fam, conds in fams.items():
+        for r in BENCH_ROWS:
+            if r not in conds["held_out"]["rows"]:
+                continue
+            gen.append(f"| `{fam}` | {r} | " + " | ".join(ci(conds[c]["rows"][r]["score"]) if c in conds and r in conds[c]["rows"]
+                                                         else "–" for c in CONDITIONS) + " |")
+    agg = data["aggregates"]["episodes"]
+    rows = ["| row | families | " + " | ".join(f"IQM, {t}" for t in CONDITIONS.values()) + " |", "|---|---|---|---|---|"]
+    for r in ("analytic (dissertation)", *BENCH_ROWS):
+        if r in agg["held_out"]:
+            rows.append(f"| {r} | {len(agg['held_out'][r]['families'])} | " +
+                        " | ".join(ci(agg[c][r]["IQM"]) if r in agg.get(c, {}) else "–" for c in CONDITIONS) + " |")
+    seeds = ["| row | families | score of each training seed | IQM over seeds | mean over seeds |", "|---|---|---|---|---|"]
+    for r, v in data["aggregates"]["training_seeds"].items():
+        per = "; ".join(f"{f}: " + ", ".join(f"{run[j]:.2f}" for run in v["runs"]) for j, f in enumerate(v["families"]))
+        seeds.append(f"| {r} | {', '.join(v['families'])} | {per} | {ci(v['IQM'])} | {ci(v['mean'])} |")
+    return {"bench:score": "\n".join(score), "bench:success": "\n".join(success), "bench:generalization": "\n".join(gen),
+            "bench:aggregate": "\n".join(rows), "bench:seeds": "\n".join(seeds)}
+
+
 def fill(text: str, tables: dict[str, str], doc: str) -> str:
     for name, table in tables.items():
         pattern = re.compile(rf"(<!-- {name} -->\n)(?:.*?\n)?(<!-- /{name} -->)", re.S)
@@ -112,7 +163,8 @@ if __name__ == "__main__":
     summary, claims = claim_tables()
     docs = {DOC: render(DOC.read_text(encoding="utf-8")),
             REPRO: fill(REPRO.read_text(encoding="utf-8"), {"summary": summary, "claims": claims}, REPRO.name),
-            README: fill(README.read_text(encoding="utf-8"), {"summary": summary}, README.name)}
+            README: fill(README.read_text(encoding="utf-8"), {"summary": summary}, README.name),
+            BASELINES: fill(BASELINES.read_text(encoding="utf-8"), benchmark_tables(), BASELINES.name)}
     if "--check" in sys.argv:
         sys.exit(0 if all(new == path.read_text(encoding="utf-8") for path, new in docs.items()) else 1)
     for path, new in docs.items():

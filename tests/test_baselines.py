@@ -79,6 +79,20 @@ def test_ppo_reload_gives_the_same_actions(ppo_run: Path) -> None:
         obs, *_ = env.step(a_policy)
 
 
+@pytest.mark.parametrize("mode", ["residual", "acceleration"])
+def test_ppo_every_action_mode_trains_and_reloads(mode: str, tmp_path: Path) -> None:
+    # train_sb3 itself exits non-zero unless the saved model and policy act as the trained one.
+    res = train_sb3.main(["--family", "u_trap", "--mode", mode, "--steps", "2048", "--n-envs", "4", "--action-repeat", "2",
+                          "--n-steps", "64", "--batch-size", "64", "--n-epochs", "1", "--out", str(tmp_path), "--no-progress",
+                          "--no-tensorboard"])
+    assert res["sim_steps"] == 2048
+    policy = SB3Policy(tmp_path)
+    assert policy.env_kwargs["action_mode"] == mode
+    env = policy.make_env()
+    obs, _ = env.reset(seed=0)
+    assert np.array_equal(policy.decide(env, obs), policy.decide(env, obs))
+
+
 def test_sac_smoke_finite_losses(tmp_path: Path) -> None:
     train_sb3.main(["--family", FAMILY, "--mode", "gains", "--algo", "sac", "--steps", "2400", "--n-envs", "4",
                     "--action-repeat", "2", "--batch-size", "64", "--out", str(tmp_path), "--no-progress", "--no-tensorboard"])

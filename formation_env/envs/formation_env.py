@@ -94,7 +94,9 @@ class FormationEnv(S.JsonableSpec, gym.Env[np.ndarray, np.ndarray]):
     - ``profile``: the analytic controller the residual and gains modes build on,
       ``"dissertation"`` (the laws as printed, default) or ``"robust"`` (plus the
       engineered rules); ``rules`` switches single rules (``{"give_way": False}``).
-    - ``robots`` (families), ``split``: ``"train"`` or ``"eval"`` (disjoint episodes).
+    - ``robots`` (families), ``split``: ``"train"``, ``"eval"`` (disjoint episodes) or
+      ``"hard"`` (held out and harder: two more circles, targets 1.3× faster, passages
+      0.85× as wide).
     - ``neighbours`` k, ``obstacles`` m, ``sensing_radius``, ``obstacle_radius``,
       ``position_scale``, ``include_avf``: the observation.
     - ``reward_weights``: a dict overriding the weights above.

@@ -84,11 +84,8 @@ impl PyTaskSpec {
                     }
                 }
             }
-            let split = match split {
-                "train" => Split::Train,
-                "eval" => Split::Eval,
-                other => return Err(to_py(CoreError::bad_value("split", format!("{other:?}"), "must be \"train\" or \"eval\""))),
-            };
+            let split =
+                Split::from_name(split).ok_or_else(|| to_py(CoreError::bad_value("split", format!("{split:?}"), "must be \"train\", \"eval\" or \"hard\"")))?;
             let source = match (scenario, family) {
                 (Some(s), None) => {
                     if robots.is_some() {

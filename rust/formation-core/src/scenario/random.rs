@@ -2,7 +2,8 @@
 //! random start box, an obstacle course (circles, walls, U-traps, narrow passages) on the
 //! way, and a target trajectory — in the dissertation's geometry for that controller.
 //! The same seed always gives the same scenario; the `Eval` split draws from a disjoint
-//! stream, so evaluation episodes are never training episodes.
+//! stream, so evaluation episodes are never training episodes. The `Hard` split, a third
+//! stream, draws the same families harder (see [`Harder`]): for generalization tests.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -35,6 +36,43 @@ pub enum Family {
 pub enum Split {
     Train,
     Eval,
+    /// Held-out and harder: two more circles on the way, targets 1.3× faster, gaps 0.85× as wide.
+    Hard,
+}
+
+impl Split {
+    pub const NAMES: [&'static str; 3] = ["train", "eval", "hard"];
+
+    pub fn from_name(name: &str) -> Option<Split> {
+        match name {
+            "train" => Some(Split::Train),
+            "eval" => Some(Split::Eval),
+            "hard" => Some(Split::Hard),
+            _ => None,
+        }
+    }
+}
+
+/// How much harder than the training distribution a split draws its episodes.
+/// Extra circles are drawn after every other draw, so `Harder::NONE` leaves a stream's
+/// episodes exactly as they were.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Harder {
+    /// Circles added in the middle of the way (the family's own sizes and spread).
+    pub extra_circles: usize,
+    /// Factor on every target's velocity.
+    pub target_speed: f64,
+    /// Factor on the width of the adaptive family's passages.
+    pub gap: f64,
+}
+
+impl Harder {
+    pub const NONE: Harder = Harder { extra_circles: 0, target_speed: 1.0, gap: 1.0 };
+    pub const HARD: Harder = Harder { extra_circles: 2, target_speed: 1.3, gap: 0.85 };
+
+    fn of(split: Split) -> Harder {
+        if split == Split::Hard { Harder::HARD } else { Harder::NONE }
+    }
 }
 
 impl Family {
@@ -96,19 +134,41 @@ impl Family {
         let stream = match split {
             Split::Train => sub_seed(seed, 0x7EA1),
             Split::Eval => sub_seed(seed, 0xE7A1),
+            Split::Hard => sub_seed(seed, 0x4A4D),
         };
+        let h = Harder::of(split);
         let mut rng = ChaCha8Rng::seed_from_u64(stream);
         let mut c = base(self, stream, robots);
-        match self {
+        let way = match self {
             Family::Shape => shape(&mut rng, &mut c),
             Family::Collinear => collinear(&mut rng, &mut c),
             Family::UTrap => u_trap(&mut rng, &mut c),
             Family::Cooperative => cooperative(&mut rng, &mut c),
-            Family::Adaptive => adaptive(&mut rng, &mut c),
+            Family::Adaptive => adaptive(&mut rng, &mut c, h.gap),
             Family::SensorNetwork => sensor_network(&mut rng, &mut c),
-        }
+        };
+        harden(&mut rng, &mut c, way, h);
         validate(&c).map_err(|e| CoreError::State(format!("family {:?} generated an invalid scenario: {e}", self.name())))?;
         Ok(c)
+    }
+}
+
+/// Where a family puts its circles: the way from `a` to `b`, radii and spread across it.
+struct Way {
+    a: Vec2,
+    b: Vec2,
+    radius: (f64, f64),
+    spread: f64,
+}
+
+fn harden(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig, way: Way, h: Harder) {
+    for t in &mut c.targets {
+        if let Some(v) = &mut t.velocity {
+            *v = [v[0] * h.target_speed, v[1] * h.target_speed];
+        }
+    }
+    if h.extra_circles > 0 {
+        c.obstacles.extend(circles(rng, way.a, way.b, h.extra_circles, way.radius, way.spread));
     }
 }
 
@@ -217,7 +277,7 @@ fn passage(a: Vec2, b: Vec2, s: f64, gap: f64, radius: f64) -> Vec<ObstacleConfi
     vec![circle(along(a, b, s, off), radius), circle(along(a, b, s, -off), radius)]
 }
 
-fn shape(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
+fn shape(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) -> Way {
     // ch3_v_to_circle: a 100 × 400 m start box, a sine target at 0.9 m/s, robots at 5 m/s.
     let n = count(c) as f64;
     let start = vec2(50.0, rng.random_range(300.0..=400.0));
@@ -233,6 +293,7 @@ fn shape(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
     let k = rng.random_range(0..=3usize);
     c.obstacles = circles(rng, start, t0, k, (15.0, 25.0), 120.0);
     c.formation = Some(formation("v", Some(2.0944), 60.0, None));
+    Way { a: start, b: t0, radius: (15.0, 25.0), spread: 120.0 }
 }
 
 fn formation(shape: &str, angle: Option<f64>, spacing: f64, heading: Option<f64>) -> FormationConfig {
@@ -243,7 +304,7 @@ fn formation(shape: &str, angle: Option<f64>, spacing: f64, heading: Option<f64>
     FormationConfig { shape, angle, spacing: Some(spacing), heading, angle_schedule: Vec::new(), encircle: shape == FormationShape::V }
 }
 
-fn collinear(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
+fn collinear(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) -> Way {
     // ch3_collinear_*: a 200 m start box in the lower left, a fixed target ~700 m away.
     let n = count(c) as f64;
     let start = vec2(100.0, 100.0);
@@ -255,9 +316,10 @@ fn collinear(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
     c.obstacles = circles(rng, start, t, k, (20.0, 30.0), 120.0);
     let heading = rng.random_range(-0.4..=0.4);
     c.formation = Some(formation("line_centered", Some(std::f64::consts::FRAC_PI_2), 60.0, Some(heading)));
+    Way { a: start, b: t, radius: (20.0, 30.0), spread: 120.0 }
 }
 
-fn u_trap(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
+fn u_trap(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) -> Way {
     // ch2_trap_rotational: a U opening towards the robot on its line of sight, often a wall behind.
     let n = count(c);
     let start = vec2(50.0, rng.random_range(400.0..=500.0));
@@ -269,6 +331,7 @@ fn u_trap(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
     if rng.random_range(0.0..1.0) < 0.5 {
         c.obstacles.push(wall_across(start, t, 0.78, rng.random_range(-60.0..=60.0), 300.0, 20.0));
     }
+    Way { a: start, b: t, radius: (20.0, 40.0), spread: 150.0 }
 }
 
 /// A linked swarm's course: one of U-trap, wall or circles between start and target.
@@ -291,7 +354,7 @@ fn moving_target(rng: &mut ChaCha8Rng, start: Vec2, dist: (f64, f64), speed: (f6
     (TargetConfig { velocity: Some(p2(v)), ..fixed_target(t0) }, t0)
 }
 
-fn cooperative(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
+fn cooperative(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) -> Way {
     let n = count(c);
     let start = vec2(50.0, rng.random_range(150.0..=250.0));
     spawn(c, start, 40.0f64.max(15.0 * (n as f64).sqrt()), 8.0);
@@ -299,9 +362,10 @@ fn cooperative(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
     let (t, t0) = moving_target(rng, start, (250.0, 350.0), (0.2, 0.5));
     c.targets = vec![t];
     linked_course(rng, c, start, t0);
+    Way { a: start, b: t0, radius: (10.0, 25.0), spread: 40.0 }
 }
 
-fn adaptive(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
+fn adaptive(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig, gap: f64) -> Way {
     // ch4_narrow_four: the target leaves from the swarm at 0.7 m/s through two gaps.
     let n = count(c);
     let start = vec2(40.0, rng.random_range(180.0..=220.0));
@@ -310,13 +374,17 @@ fn adaptive(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
     let t0 = start + vec2(20.0, 0.0);
     c.targets = vec![TargetConfig { velocity: Some([rng.random_range(0.5..=0.7), 0.0]), ..fixed_target(t0) }];
     let far = t0 + vec2(500.0, 0.0);
-    c.obstacles = passage(t0, far, rng.random_range(0.2..=0.3), rng.random_range(70.0..=90.0), 30.0);
+    let s1 = rng.random_range(0.2..=0.3);
+    c.obstacles = passage(t0, far, s1, gap * rng.random_range(70.0..=90.0), 30.0);
     if rng.random_range(0.0..1.0) < 0.7 {
-        c.obstacles.extend(passage(t0, far, rng.random_range(0.55..=0.65), rng.random_range(45.0..=65.0), 30.0));
+        let s2 = rng.random_range(0.55..=0.65);
+        c.obstacles.extend(passage(t0, far, s2, gap * rng.random_range(45.0..=65.0), 30.0));
     }
+    // Extra circles go beyond the passages, so that they narrow nothing further.
+    Way { a: along(t0, far, 0.85, 0.0), b: along(t0, far, 1.15, 0.0), radius: (10.0, 20.0), spread: 40.0 }
 }
 
-fn sensor_network(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
+fn sensor_network(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) -> Way {
     // ch5_split: sensors around target 1's start; target 2 appears at ~25 s, leaves later.
     let n = count(c);
     let start = vec2(50.0, rng.random_range(230.0..=270.0));
@@ -342,6 +410,7 @@ fn sensor_network(rng: &mut ChaCha8Rng, c: &mut ScenarioConfig) {
     let far = t1 + vec2(700.0, 0.0);
     let k = rng.random_range(0..=3usize);
     c.obstacles = circles(rng, t1, far, k, (10.0, 15.0), 90.0);
+    Way { a: t1, b: far, radius: (10.0, 15.0), spread: 90.0 }
 }
 
 #[cfg(test)]
@@ -360,13 +429,45 @@ mod tests {
     }
 
     #[test]
+    fn hard_split_has_more_circles_and_faster_targets() {
+        let speed = |c: &ScenarioConfig| c.targets.iter().filter_map(|t| t.velocity).map(|v| vec2(v[0], v[1]).norm()).sum::<f64>();
+        for f in Family::ALL {
+            let n = f.default_robots();
+            let (mut obstacles, mut v) = ([0usize; 2], [0.0f64; 2]);
+            for seed in 0..200 {
+                for (i, split) in [Split::Eval, Split::Hard].into_iter().enumerate() {
+                    let c = f.generate(seed, split, n).unwrap();
+                    obstacles[i] += c.obstacles.len();
+                    v[i] += speed(&c);
+                }
+            }
+            // Over 200 episodes each: two more circles per episode, targets 1.3× faster.
+            let extra = (obstacles[1] as f64 - obstacles[0] as f64) / 200.0;
+            assert!((extra - 2.0).abs() < 0.5, "{}: {extra} more obstacles per episode", f.name());
+            if v[0] > 0.0 {
+                assert!((v[1] / v[0] - 1.3).abs() < 0.08, "{}: targets {}× as fast", f.name(), v[1] / v[0]);
+            }
+        }
+    }
+
+    #[test]
+    fn split_names_round_trip() {
+        for name in Split::NAMES {
+            assert!(Split::from_name(name).is_some(), "{name}");
+        }
+        assert_eq!(Split::from_name("test"), None);
+    }
+
+    #[test]
     fn every_family_spawns_its_robots() {
         for f in Family::ALL {
             for seed in 0..20 {
-                let c = f.generate(seed, Split::Train, f.default_robots() + 2).unwrap();
-                let w = crate::world::World::new(crate::scenario::world_spec(&c), seed);
-                assert!(w.is_ok(), "{} seed {seed}: {:?}", f.name(), w.err());
-                assert_eq!(w.unwrap().n_robots(), f.default_robots() + 2);
+                for split in [Split::Train, Split::Hard] {
+                    let c = f.generate(seed, split, f.default_robots() + 2).unwrap();
+                    let w = crate::world::World::new(crate::scenario::world_spec(&c), seed);
+                    assert!(w.is_ok(), "{} {split:?} seed {seed}: {:?}", f.name(), w.err());
+                    assert_eq!(w.unwrap().n_robots(), f.default_robots() + 2);
+                }
             }
         }
     }
