@@ -8,7 +8,7 @@ same held-out seeds, under three conditions:
 - ``hard``: the hard split (two more circles on the way, targets 1.3× faster, passages
   0.85× as wide).
 
-    python -m baselines.benchmark --seeds 50 --out baselines/results
+    python -m baselines.benchmark --seeds 100 --out baselines/results
 
 Writes ``benchmark.md`` (per family and condition: means with 95 % CIs and paired
 differences against the dissertation profile; across families: normalized scores with
@@ -52,6 +52,8 @@ REFERENCES = (DISSERTATION, ROBUST, ZERO)
 #: Resamples of rliable's stratified bootstrap (its default, 50,000, takes minutes here
 #: through arch's per-resample loop; 5,000 moves the 95 % bounds by about 0.01).
 RELIABLE_REPS = 5_000
+#: The probability of improvement runs a Mann–Whitney test per family and resample: fewer.
+IMPROVEMENT_REPS = 1_000
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,9 @@ def job_policies(family: str, condition: str, models: Sequence[Model]) -> list[E
             policies.append(load_policy(m.path, m.name, robots))
     for p in policies:
         p.split = "hard" if condition == "hard" else "eval"
+    names = [p.name for p in policies]
+    if len(set(names)) != len(names):
+        raise ValueError(f"{family}: two models have the same row and training seed: {sorted(n for n in names if names.count(n) > 1)}")
     return policies
 
 
@@ -161,10 +166,15 @@ def family_table(rows: list[dict[str, Any]]) -> str:
     lines = ["| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
     for n in names:
         lines.append(f"| {n} | " + " | ".join(bootstrap_mean(column(rows, n, k)).fmt(d) for k, (_, d) in METRICS.items()) + " |")
-    lines += ["", f"Paired differences, policy − {DISSERTATION}, same episodes:", "",
+    lines += ["", f"Paired differences, policy − {DISSERTATION}, same episodes (time to target, clearance and "
+              "formation error: over the n episodes where both are defined, when fewer than all):", "",
               "| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
+    episodes = len({r["seed"] for r in rows})
     for n in names[1:]:
-        cells = [paired_difference(column(rows, n, k), column(rows, DISSERTATION, k)).fmt(d) for k, (_, d) in METRICS.items()]
+        cells = []
+        for k, (_, d) in METRICS.items():
+            iv = paired_difference(column(rows, n, k), column(rows, DISSERTATION, k))
+            cells.append(iv.fmt(d) + (f" (n={iv.n})" if 0 < iv.n < episodes else ""))
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -176,6 +186,10 @@ def normalized(rows: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     """Per policy: each episode's return as a score, 0 = the zero action's mean return
     on these episodes, 1 = the dissertation controller's."""
     lo, hi = column(rows, ZERO, "return").mean(), column(rows, DISSERTATION, "return").mean()
+    if not hi - lo > 1e-9 * max(1.0, abs(lo)):
+        where = f"{rows[0].get('family', '?')} / {rows[0].get('condition', '?')}"
+        raise ValueError(f"{where}: the zero action's mean return {lo:g} is not below the dissertation profile's {hi:g}; "
+                         "the normalized score is undefined")
     return {n: (column(rows, n, "return") - lo) / (hi - lo) for n in policies_of(rows)}
 
 
@@ -202,8 +216,13 @@ def aggregates(all_rows: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[st
                 per_row.setdefault(r, {})[fam] = np.mean(ss, axis=0)
         table = {}
         for r, fams in per_row.items():
-            matrix = np.stack([fams[f] for f in FAMILIES if f in fams], axis=1)
-            table[r] = {"families": [f for f in FAMILIES if f in fams], **estimate(rly, funcs, matrix)}
+            shared = [f for f in FAMILIES if f in fams]
+            matrix = np.stack([fams[f] for f in shared], axis=1)
+            table[r] = {"families": shared, **estimate(rly, funcs, matrix)}
+            if r != DISSERTATION:
+                # Like for like: against the dissertation profile on this row's own families.
+                base = np.stack([per_row[DISSERTATION][f] for f in shared], axis=1)
+                table[r]["P(> dissertation)"] = improvement(rly, metrics, matrix, base)
         out["episodes"][cond] = table
         if cond == "held_out":
             out["profiles"] = profile_curves(rly, {r: np.stack([fams[f] for f in FAMILIES if f in fams], axis=1)
@@ -219,7 +238,10 @@ def aggregates(all_rows: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[st
     for r, fams in runs.items():
         three = {f: v for f, v in fams.items() if len(v) >= 3}
         if three:
-            matrix = np.array([[three[f][k] for f in three] for k in sorted(next(iter(three.values())))], np.float64)
+            keys = {tuple(sorted(v)) for v in three.values()}
+            if len(keys) != 1:
+                raise ValueError(f"{r}: the families trained three times have different training seeds {sorted(keys)}")
+            matrix = np.array([[three[f][k] for f in three] for k in keys.pop()], np.float64)
             out["training_seeds"][r] = {"families": list(three), "runs": matrix.tolist(), **estimate(rly, funcs, matrix)}
     return out
 
@@ -235,6 +257,17 @@ def estimate(rly: Any, funcs: dict[str, Any], matrix: np.ndarray) -> dict[str, l
             point, interval = rly.get_interval_estimates({"x": matrix}, lambda s, f=f: np.array([f(s)]), reps=RELIABLE_REPS)
         res[name] = [float(point["x"][0]), float(interval["x"][0, 0]), float(interval["x"][1, 0])]
     return res
+
+
+def improvement(rly: Any, metrics: Any, x: np.ndarray, y: np.ndarray) -> list[float]:
+    """rliable's probability of improvement P(X > Y), averaged over the families, with its
+    stratified-bootstrap CI."""
+    np.random.seed(0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        point, interval = rly.get_interval_estimates({"x": [x, y]}, lambda a, b: np.array([metrics.probability_of_improvement(a, b)]),
+                                                     reps=IMPROVEMENT_REPS)
+    return [float(point["x"][0]), float(interval["x"][0, 0]), float(interval["x"][1, 0])]
 
 
 TAUS = np.linspace(-0.5, 1.5, 41)
@@ -269,16 +302,22 @@ def report(all_rows: dict[tuple[str, str], list[dict[str, Any]]], agg: dict[str,
         "## Across families (rliable)",
         "",
         f"Interquartile mean (IQM), median and mean of the normalized score, stratified bootstrap ({RELIABLE_REPS:,} resamples) over "
-        "episodes within families; a learned row's episode score is the mean over its training seeds.",
+        "episodes within families; a learned row's episode score is the mean over its training seeds. These intervals hold "
+        "the trained models fixed (episode-to-episode spread only); the spread between training runs is in the next table. "
+        "The median is rliable's median of the per-family means. P(> dissertation): rliable's probability of improvement "
+        f"over the dissertation profile on the row's own families ({IMPROVEMENT_REPS:,} resamples; the chance that an episode of the row scores above one of "
+        "the dissertation profile, averaged over families); 0.5 = no difference.",
         "",
     ]
     for cond in CONDITIONS:
         table = agg["episodes"].get(cond, {})
         if not table:
             continue
-        lines += [f"### {CONDITION_TEXT[cond]}", "", "| row | families | IQM | median | mean |", "|---|---|---|---|---|"]
+        lines += [f"### {CONDITION_TEXT[cond]}", "", "| row | families | IQM | median | mean | P(> dissertation) |",
+                  "|---|---|---|---|---|---|"]
         for r, v in table.items():
-            lines.append(f"| {r} | {len(v['families'])} | {fmt3(v['IQM'])} | {fmt3(v['median'])} | {fmt3(v['mean'])} |")
+            p = fmt3(v["P(> dissertation)"]) if "P(> dissertation)" in v else "–"
+            lines.append(f"| {r} | {len(v['families'])} | {fmt3(v['IQM'])} | {fmt3(v['median'])} | {fmt3(v['mean'])} | {p} |")
         lines.append("")
     if agg["training_seeds"]:
         lines += ["### Over training seeds (held-out episodes)", "",
@@ -342,6 +381,8 @@ def figure(agg: dict[str, Any], path: Path, seeds: int) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    if "held_out" not in agg["episodes"] or not agg["episodes"]["held_out"]:
+        return
     fig, (ax, axp) = plt.subplots(1, 2, figsize=(12.5, 5.2), gridspec_kw={"width_ratios": [1.15, 1]})
     rows = [r for r in agg["episodes"]["held_out"] if r != ZERO]
     marks = {"held_out": "o", "more_robots": "^", "hard": "s"}
@@ -406,7 +447,7 @@ def learning_curves(models: Sequence[Model], path: Path) -> None:
                        if r.get("episode_reward_mean") not in (None, "", "nan")]
             if pts:
                 x, y = zip(*pts)
-                ax.plot(x, y, color=ROW_COLORS.get(m.row, "C4"), lw=1.0, alpha=0.9 - 0.25 * m.seed,
+                ax.plot(x, y, color=ROW_COLORS.get(m.row, "C4"), lw=1.0, alpha=max(0.3, 0.9 - 0.25 * m.seed),
                         label=m.row if m.seed == 0 else None)
         ax.set_title(fam, fontsize=10)
         ax.set_xlabel("simulator steps", fontsize=8)
@@ -458,13 +499,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         # Read back what was written, so that the tables are those of the committed files.
         all_rows = {job: read_episodes(out / "episodes" / f"{job[0]}_{job[1]}.csv") for job in jobs}
     agg = aggregates(all_rows)
-    text = report(all_rows, agg, models, args.seeds)
+    n_seeds = len({r["seed"] for rows in all_rows.values() for r in rows})
+    text = report(all_rows, agg, models, n_seeds)
     (out / "benchmark.md").write_text(text)
-    (out / "summary.json").write_text(json.dumps(summary(all_rows, agg), indent=1, sort_keys=True) + "\n")
-    figure(agg, out / "benchmark.png", args.seeds)
+    (out / "summary.json").write_text(json.dumps(summary(all_rows, agg), indent=1, sort_keys=True, allow_nan=False) + "\n")
+    figure(agg, out / "benchmark.png", n_seeds)
     learning_curves(models, out / "learning_curves.png")
     wall = time.perf_counter() - t0
-    print(f"{len(jobs)} family × condition jobs, {len(models)} models, {args.seeds} seeds: {wall:.0f} s; written to {out}")
+    print(f"{len(jobs)} family × condition jobs, {len(models)} models, {n_seeds} seeds: {wall:.0f} s; written to {out}")
     return {"rows": all_rows, "aggregates": agg, "wall_time_s": wall}
 
 

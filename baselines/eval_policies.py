@@ -85,8 +85,12 @@ class SB3Policy(EvalPolicy):
         self.name = name or f"{cfg['algo'].upper()} {cfg['env']['action_mode']} ({Path(model_dir).name})"
         self.kind = "single"
         self.env_kwargs = {k: v for k, v in cfg["env"].items() if k != "split"}
-        if robots is not None and robots != self.env_kwargs.get("robots", robots):
-            raise ValueError(f"{model_dir}: one policy for the swarm acts on {self.env_kwargs['robots']} robots only, not {robots}")
+        if robots is not None:
+            from formation_env._core import family_info
+
+            trained = self.env_kwargs.get("robots") or family_info(self.env_kwargs["scenario"])[1]
+            if robots != trained:
+                raise ValueError(f"{model_dir}: one policy for the swarm acts on its {trained} training robots only, not {robots}")
         self.action_repeat = int(cfg["action_repeat"])
 
     def decide(self, env: Any, obs: Any) -> Any:

@@ -50,7 +50,8 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             Path(args.logs).mkdir(parents=True, exist_ok=True)
             log = (Path(args.logs) / f"{run.name}.log").open("wb")
-            live.append((run, subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), time.perf_counter()))
+            with log:
+                live.append((run, subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), time.perf_counter()))
         for item in list(live):
             run, proc, t0 = item
             if proc.poll() is not None:

@@ -27,6 +27,8 @@ BENCH = ROOT / "baselines" / "results" / "summary.json"
 #: The benchmark's rows in the docs' column order (the dissertation profile is the reference).
 BENCH_ROWS = ("analytic (robust)", "PPO gains", "PPO residual", "PPO acceleration", "MAPPO gains")
 CONDITIONS = {"held_out": "held-out", "more_robots": "1.5× robots", "hard": "hard split"}
+sys.path.insert(0, str(ROOT))
+from baselines.plan import FAMILIES  # noqa: E402
 RATES = ROOT / "tests" / "data" / "pass_rates.json"
 PROFILES = ("dissertation", "robust")
 
@@ -115,7 +117,7 @@ def benchmark_tables() -> dict[str, str]:
     """From baselines/results/summary.json: held-out scores and success per family, the
     generalization scores, and the aggregates across families."""
     data = json.loads(BENCH.read_text(encoding="utf-8"))
-    fams = data["families"]
+    fams = {f: data["families"][f] for f in FAMILIES if f in data["families"]}
     head = "| family | " + " | ".join(BENCH_ROWS) + " |\n" + "|---" * (len(BENCH_ROWS) + 1) + "|"
     score, success = [head], ["| family | analytic (dissertation) | " + " | ".join(BENCH_ROWS) + " |",
                               "|---" * (len(BENCH_ROWS) + 2) + "|"]
@@ -133,11 +135,14 @@ def benchmark_tables() -> dict[str, str]:
             gen.append(f"| `{fam}` | {r} | " + " | ".join(ci(conds[c]["rows"][r]["score"]) if c in conds and r in conds[c]["rows"]
                                                          else "–" for c in CONDITIONS) + " |")
     agg = data["aggregates"]["episodes"]
-    rows = ["| row | families | " + " | ".join(f"IQM, {t}" for t in CONDITIONS.values()) + " |", "|---|---|---|---|---|"]
+    rows = ["| row | families | " + " | ".join(f"IQM, {t}" for t in CONDITIONS.values()) + " | P(> dissertation), held-out |",
+            "|---|---|---|---|---|---|"]
     for r in ("analytic (dissertation)", *BENCH_ROWS):
         if r in agg["held_out"]:
+            poi = agg["held_out"][r].get("P(> dissertation)")
             rows.append(f"| {r} | {len(agg['held_out'][r]['families'])} | " +
-                        " | ".join(ci(agg[c][r]["IQM"]) if r in agg.get(c, {}) else "–" for c in CONDITIONS) + " |")
+                        " | ".join(ci(agg[c][r]["IQM"]) if r in agg.get(c, {}) else "–" for c in CONDITIONS) +
+                        f" | {ci(poi) if poi else '–'} |")
     seeds = ["| row | families | score of each training seed | IQM over seeds | mean over seeds |", "|---|---|---|---|---|"]
     for r, v in data["aggregates"]["training_seeds"].items():
         per = "; ".join(f"{f}: " + ", ".join(f"{run[j]:.2f}" for run in v["runs"]) for j, f in enumerate(v["families"]))

@@ -118,6 +118,19 @@ def test_mappo_smoke_finite_losses_and_reload(mappo_run: Path) -> None:
     assert all(np.array_equal(a[k], again[k]) for k in a), "deterministic actions must repeat"
 
 
+def test_mappo_from_scratch_trains_and_reloads(tmp_path: Path) -> None:
+    # train_torchrl itself exits non-zero unless the saved actor acts as the trained one.
+    train_torchrl.main(["--family", FAMILY, "--mode", "acceleration", "--frames", "1024", "--n-envs", "4",
+                        "--frames-per-batch", "512", "--minibatch", "256", "--epochs", "1", "--out", str(tmp_path),
+                        "--no-progress", "--no-tensorboard"])
+    policy = TorchRLPolicy(tmp_path)
+    assert policy.env_kwargs["action_mode"] == "acceleration"
+    env = policy.make_env()
+    obs, _ = env.reset(seed=0)
+    a = policy.decide(env, obs)
+    assert all(v.shape == (2,) for v in a.values())
+
+
 def test_fast_deterministic_action_is_torchrls(mappo_run: Path) -> None:
     from baselines.torchrl_model import act_deterministic, act_torchrl
 

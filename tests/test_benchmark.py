@@ -6,10 +6,11 @@ committed episodes bit for bit."""
 from __future__ import annotations
 
 import json
+import math
+import shutil
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 pytest.importorskip("stable_baselines3")
@@ -34,7 +35,8 @@ def smoke(tmp_path_factory: pytest.TempPathFactory) -> Path:
     models = root / "models"
     models.mkdir()
     for name in ("mappo_cooperative_gains_s0", "ppo_u_trap_gains_s0"):
-        (models / name).symlink_to(MODELS / name)
+        assert (MODELS / name / "config.json").is_file(), f"committed model {name} is missing"
+        shutil.copytree(MODELS / name, models / name)
     B.main(["--models", str(models), "--families", "cooperative", "u_trap", "--seeds", "2", "--jobs", "2",
             "--out", str(root / "out")])
     return root / "out"
@@ -64,10 +66,10 @@ def test_every_episode_is_paired(smoke: Path) -> None:
 
 
 def test_tables_rebuild_from_the_episodes(smoke: Path, tmp_path: Path) -> None:
-    text = (smoke / "benchmark.md").read_text()
-    B.main(["--models", str(smoke.parent / "models"), "--families", "cooperative", "u_trap", "--seeds", "2",
-            "--out", str(smoke), "--from-episodes"])
-    assert (smoke / "benchmark.md").read_text() == text
+    shutil.copytree(smoke / "episodes", tmp_path / "episodes")
+    B.main(["--models", str(smoke.parent / "models"), "--families", "cooperative", "u_trap", "--out", str(tmp_path), "--from-episodes"])
+    for name in ("benchmark.md", "summary.json"):
+        assert (tmp_path / name).read_text() == (smoke / name).read_text(), name
 
 
 def test_normalized_score_is_zero_and_one_at_the_references() -> None:
@@ -99,11 +101,8 @@ def test_every_planned_run_is_committed() -> None:
 
 
 def test_committed_tables_are_the_committed_episodes(tmp_path: Path) -> None:
-    import shutil
-
-    shutil.copytree(RESULTS / "episodes", tmp_path / "episodes")
-    seeds = len({r["seed"] for r in B.read_episodes(RESULTS / "episodes" / "cooperative_held_out.csv")})
-    B.main(["--models", str(MODELS), "--seeds", str(seeds), "--out", str(tmp_path), "--from-episodes"])
+        shutil.copytree(RESULTS / "episodes", tmp_path / "episodes")
+    B.main(["--models", str(MODELS), "--out", str(tmp_path), "--from-episodes"])
     assert (tmp_path / "benchmark.md").read_text() == (RESULTS / "benchmark.md").read_text()
     assert (tmp_path / "summary.json").read_text() == (RESULTS / "summary.json").read_text()
 
@@ -121,8 +120,14 @@ def test_committed_episodes_reproduce_exactly(family: str, condition: str, model
     again = evaluate(policies, [0, 1])
     for r in again:
         old = next(c for c in committed if c["policy"] == r["policy"] and c["seed"] == r["seed"])
-        for k in ("fingerprint", "steps", "return", "success", "time_to_target", "collisions", "control_effort"):
-            same = old[k] == r[k] or (isinstance(r[k], float) and np.isnan(old[k]) and np.isnan(r[k]))
+        assert old["fingerprint"] == r["fingerprint"], "the same episode"
+        for k in ("steps", "return", "success", "time_to_target", "collisions", "min_clearance", "formation_error", "control_effort"):
+            a, b = float(old[k]), float(r[k])
+            if r["policy"] == B.DISSERTATION:
+                same = a == b or (math.isnan(a) and math.isnan(b))  # the simulator alone: bit for bit
+            else:
+                # torch's matrix products may round differently on another CPU's instruction set.
+                same = (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=1e-3, abs_tol=1e-6)
             assert same, f"{r['policy']} seed {r['seed']}: {k} {old[k]!r} committed, {r[k]!r} now"
 
 

@@ -14,7 +14,7 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 def test_generated_tables_are_current() -> None:
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "docs_tables.py"), "--check"], cwd=ROOT)
-    assert r.returncode == 0, "docs/controller.md tables are stale: run scripts/docs_tables.py"
+    assert r.returncode == 0, "generated tables of docs/controller.md, docs/reproduction.md, docs/baselines.md or the README are stale: run scripts/docs_tables.py"
 
 
 def test_environment_tables_match_the_measured_returns() -> None:
