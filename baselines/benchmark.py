@@ -373,9 +373,19 @@ ROW_COLORS = {DISSERTATION: "k", ROBUST: "0.45", ZERO: "0.75", "PPO gains": "C0"
               "PPO acceleration": "C3", "MAPPO gains": "C2"}
 
 
-def figure(agg: dict[str, Any], path: Path, seeds: int) -> None:
-    """Left: the IQM score with its CI per row and condition; right: the held-out
-    performance profiles."""
+def collisions_per_row(all_rows: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[str, float]:
+    """Mean collision onsets per held-out episode of each row, over its families and seeds."""
+    out: dict[str, list[float]] = {}
+    for (_, cond), rows in all_rows.items():
+        if cond == "held_out":
+            for r in rows:
+                out.setdefault(row_of(r["policy"]), []).append(r["collisions"])
+    return {r: float(np.mean(v)) for r, v in out.items()}
+
+
+def figure(agg: dict[str, Any], path: Path, seeds: int, collisions: dict[str, float] | None = None) -> None:
+    """Left: the IQM score with its CI per row and condition; middle: collisions per
+    held-out episode; right: the held-out performance profiles."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -383,7 +393,7 @@ def figure(agg: dict[str, Any], path: Path, seeds: int) -> None:
 
     if "held_out" not in agg["episodes"] or not agg["episodes"]["held_out"]:
         return
-    fig, (ax, axp) = plt.subplots(1, 2, figsize=(12.5, 5.2), gridspec_kw={"width_ratios": [1.15, 1]})
+    fig, (ax, axc, axp) = plt.subplots(1, 3, figsize=(15, 5.2), gridspec_kw={"width_ratios": [1.15, 0.45, 1]})
     rows = [r for r in agg["episodes"]["held_out"] if r != ZERO]
     marks = {"held_out": "o", "more_robots": "^", "hard": "s"}
     for j, cond in enumerate(CONDITIONS):
@@ -396,12 +406,22 @@ def figure(agg: dict[str, Any], path: Path, seeds: int) -> None:
             ax.errorbar([m], [y], xerr=[[m - lo], [hi - m]], fmt=marks[cond], color=ROW_COLORS.get(r, "C4"), capsize=3,
                         label=CONDITION_TEXT[cond] if i == 0 else None, mfc="white" if cond != "held_out" else None)
     ax.axvline(1.0, color="k", lw=0.7, ls=":")
-    ax.axvline(0.0, color="0.6", lw=0.7, ls=":")
+    hi = max(v["IQM"][2] for t in agg["episodes"].values() for v in t.values())
+    ax.set_xlim(0.8, hi + 0.08)
     ax.set_yticks(range(len(rows)), [f"{r} ({len(agg['episodes']['held_out'][r]['families'])})" for r in rows])
     ax.invert_yaxis()
     ax.set_xlabel("IQM normalized return (0 = zero action, 1 = dissertation controller)")
     ax.set_title("Across families (number of families), 95 % stratified-bootstrap CI", fontsize=10)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
+    coll = collisions or {}
+    axc.barh(range(len(rows)), [coll.get(r, 0.0) for r in rows], color=[ROW_COLORS.get(r, "C4") for r in rows])
+    for i, r in enumerate(rows):
+        axc.text(coll.get(r, 0.0), i, f" {coll.get(r, 0.0):.2f}", va="center", fontsize=7)
+    axc.set_yticks(range(len(rows)), [])
+    axc.set_ylim(ax.get_ylim())
+    axc.set_xlabel("collision onsets per episode")
+    axc.set_title("Collisions, held-out", fontsize=10)
+    axc.set_xlim(0, max([*coll.values(), 0.1]) * 1.35)
     prof = agg["profiles"]
     tau = np.array(prof["tau"])
     for r in rows:
@@ -503,7 +523,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     text = report(all_rows, agg, models, n_seeds)
     (out / "benchmark.md").write_text(text)
     (out / "summary.json").write_text(json.dumps(summary(all_rows, agg), indent=1, sort_keys=True, allow_nan=False) + "\n")
-    figure(agg, out / "benchmark.png", n_seeds)
+    figure(agg, out / "benchmark.png", n_seeds, collisions_per_row(all_rows))
     learning_curves(models, out / "learning_curves.png")
     wall = time.perf_counter() - t0
     print(f"{len(jobs)} family × condition jobs, {len(models)} models, {n_seeds} seeds: {wall:.0f} s; written to {out}")

@@ -74,7 +74,7 @@ def test_tables_rebuild_from_the_episodes(smoke: Path, tmp_path: Path) -> None:
 
 def test_normalized_score_is_zero_and_one_at_the_references() -> None:
     rows = [{"policy": p, "return": r} for p, rs in ((B.DISSERTATION, (-10.0, -30.0)), (B.ZERO, (-100.0, -80.0)),
-                                                     ("PPO gains s0", (-55.0, -45.0))) for r in rs]
+                                                     ("PPO gains s0", (-60.0, -50.0))) for r in rs]
     s = B.normalized(rows)
     assert s[B.DISSERTATION].mean() == pytest.approx(1.0) and s[B.ZERO].mean() == pytest.approx(0.0)
     assert s["PPO gains s0"].mean() == pytest.approx(0.5)
@@ -101,7 +101,7 @@ def test_every_planned_run_is_committed() -> None:
 
 
 def test_committed_tables_are_the_committed_episodes(tmp_path: Path) -> None:
-        shutil.copytree(RESULTS / "episodes", tmp_path / "episodes")
+    shutil.copytree(RESULTS / "episodes", tmp_path / "episodes")
     B.main(["--models", str(MODELS), "--out", str(tmp_path), "--from-episodes"])
     assert (tmp_path / "benchmark.md").read_text() == (RESULTS / "benchmark.md").read_text()
     assert (tmp_path / "summary.json").read_text() == (RESULTS / "summary.json").read_text()
