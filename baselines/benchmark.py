@@ -34,10 +34,11 @@ import numpy as np
 
 from baselines.episodes import METRICS
 from baselines.eval_policies import AnalyticPolicy, EvalPolicy, ZeroPolicy, load_policy
-from baselines.evaluate import evaluate
+from baselines.evaluate import column, evaluate, metric_tables, summarize
 from baselines.plan import FAMILIES
 from baselines.run_config import read_config
-from baselines.stats import Interval, bootstrap_mean, paired_difference
+from baselines.stats import Interval, bootstrap_mean
+from formation_env._core import family_info
 
 CONDITIONS = ("held_out", "more_robots", "hard")
 CONDITION_TEXT = {
@@ -82,8 +83,6 @@ def find_models(root: Path) -> list[Model]:
 
 
 def more_robots(family: str) -> int:
-    from formation_env._core import family_info
-
     return math.ceil(1.5 * family_info(family)[1])
 
 
@@ -107,8 +106,6 @@ def job_policies(family: str, condition: str, models: Sequence[Model]) -> list[E
 
 
 def applies(family: str, condition: str) -> bool:
-    from formation_env._core import family_info
-
     return condition != "more_robots" or family_info(family)[1] > 1
 
 
@@ -143,10 +140,6 @@ def read_episodes(path: Path) -> list[dict[str, Any]]:
     return rows
 
 
-def column(rows: list[dict[str, Any]], policy: str, key: str) -> np.ndarray:
-    return np.array([r[key] for r in rows if r["policy"] == policy], np.float64)
-
-
 def policies_of(rows: list[dict[str, Any]]) -> list[str]:
     return list(dict.fromkeys(r["policy"] for r in rows))
 
@@ -161,22 +154,7 @@ def row_of(policy: str) -> str:
 
 
 def family_table(rows: list[dict[str, Any]]) -> str:
-    names = policies_of(rows)
-    heads = [t for t, _ in METRICS.values()]
-    lines = ["| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
-    for n in names:
-        lines.append(f"| {n} | " + " | ".join(bootstrap_mean(column(rows, n, k)).fmt(d) for k, (_, d) in METRICS.items()) + " |")
-    lines += ["", f"Paired differences, policy − {DISSERTATION}, same episodes (time to target, clearance and "
-              "formation error: over the n episodes where both are defined, when fewer than all):", "",
-              "| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
-    episodes = len({r["seed"] for r in rows})
-    for n in names[1:]:
-        cells = []
-        for k, (_, d) in METRICS.items():
-            iv = paired_difference(column(rows, n, k), column(rows, DISSERTATION, k))
-            cells.append(iv.fmt(d) + (f" (n={iv.n})" if 0 < iv.n < episodes else ""))
-        lines.append(f"| {n} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return metric_tables(*summarize(rows, policies_of(rows)), len({r["seed"] for r in rows}))
 
 
 # ---------------------------------------------------------------- normalized scores
@@ -350,12 +328,12 @@ def summary(all_rows: dict[tuple[str, str], list[dict[str, Any]]], agg: dict[str
     for (fam, cond), rows in all_rows.items():
         d: dict[str, Any] = {}
         scores = normalized(rows)
-        for n in policies_of(rows):
-            d[n] = {k: interval_list(bootstrap_mean(column(rows, n, k))) for k in METRICS}
+        means, diffs = summarize(rows, policies_of(rows))
+        for n, row in means.items():
+            d[n] = {k: interval_list(iv) for k, iv in row.items()}
             d[n]["score"] = interval_list(bootstrap_mean(scores[n]))
-            if n != DISSERTATION:
-                d[n]["vs_dissertation"] = {k: interval_list(paired_difference(column(rows, n, k), column(rows, DISSERTATION, k)))
-                                           for k in METRICS}
+            if n in diffs:
+                d[n]["vs_dissertation"] = {k: interval_list(iv) for k, iv in diffs[n].items()}
         # A learned row: each episode's score averaged over its training seeds.
         pooled: dict[str, list[np.ndarray]] = {}
         for n, sc in scores.items():

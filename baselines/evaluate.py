@@ -79,22 +79,30 @@ def summarize(rows: list[dict[str, Any]], names: Sequence[str]) -> tuple[dict[st
     return means, diffs
 
 
-def markdown(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], n_seeds: int, family: str,
-             profile: str = "dissertation") -> str:
+def metric_tables(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], n_seeds: int) -> str:
+    """The means table and, below it, the paired differences against the first policy
+    (with n where a difference covers fewer than all ``n_seeds`` episodes)."""
     heads = [t for t, _ in METRICS.values()]
-    lines = [f"Family `{family}`, analytic controller: the `{profile}` profile, {n_seeds} held-out seeds (eval split), mean [95% percentile-bootstrap CI, 10,000 resamples]. "
-             "Time to target: over the policy's successful episodes only; collisions: robot–robot and obstacle onsets; "
-             "formation error (time mean) and control effort (∫Σ|u|² dt) up to the episode's end, which is the target where reached.",
-             "", "| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
+    lines = ["| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
     for name, row in means.items():
         lines.append(f"| {name} | " + " | ".join(row[k].fmt(d) for k, (_, d) in METRICS.items()) + " |")
     if diffs:
         base = next(iter(means))
-        lines += ["", f"Paired differences, learned − {base}, same seeds (time to target and clearance: seeds where both are defined).",
-                  "", "| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
+        lines += ["", f"Paired differences, policy − {base}, same episodes (time to target, clearance and "
+                  "formation error: over the n episodes where both are defined, when fewer than all):", "",
+                  "| policy | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
         for name, row in diffs.items():
-            lines.append(f"| {name} | " + " | ".join(f"{row[k].fmt(d)} (n={row[k].n})" for k, (_, d) in METRICS.items()) + " |")
-    return "\n".join(lines) + "\n"
+            cells = [row[k].fmt(d) + (f" (n={row[k].n})" if 0 < row[k].n < n_seeds else "") for k, (_, d) in METRICS.items()]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def markdown(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], n_seeds: int, family: str,
+             profile: str = "dissertation") -> str:
+    head = (f"Family `{family}`, analytic controller: the `{profile}` profile, {n_seeds} held-out seeds (eval split), mean [95% percentile-bootstrap CI, 10,000 resamples]. "
+            "Time to target: over the policy's successful episodes only; collisions: robot–robot and obstacle onsets; "
+            "formation error (time mean) and control effort (∫Σ|u|² dt) up to the episode's end, which is the target where reached.")
+    return head + "\n\n" + metric_tables(means, diffs, n_seeds) + "\n"
 
 
 def plot(means: dict[str, dict[str, Interval]], diffs: dict[str, dict[str, Interval]], path: Path,

@@ -7,7 +7,7 @@ Budget: each run stops at its wall-time limit (``minutes``) on one torch thread 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 #: Every task family, in table order.
 FAMILIES = ("shape", "collinear", "u_trap", "cooperative", "adaptive", "sensor_network")
@@ -36,7 +36,7 @@ class Run:
     mode: str  # gains | residual | acceleration
     learner: str  # ppo (one policy for the swarm) | mappo (one actor shared by the robots)
     seed: int
-    minutes: float = field(default=0.0)
+    minutes: float = 0.0
 
     @property
     def name(self) -> str:

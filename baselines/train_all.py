@@ -11,6 +11,7 @@ import argparse
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from baselines.plan import FAMILIES, TOTAL_MINUTES, Run, runs
@@ -43,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         while queue and len(live) < args.jobs:
             run = queue.pop(0)
             if args.minutes is not None:
-                run = Run(run.family, run.mode, run.learner, run.seed, args.minutes)
+                run = replace(run, minutes=args.minutes)
             cmd = [sys.executable, *run.command(str(models / run.name)), "--no-progress", "--no-tensorboard"]
             print(" ".join(cmd[1:]), flush=True)
             if args.dry_run:

@@ -28,6 +28,7 @@ BENCH = ROOT / "baselines" / "results" / "summary.json"
 BENCH_ROWS = ("analytic (robust)", "PPO gains", "PPO residual", "PPO acceleration", "MAPPO gains")
 CONDITIONS = {"held_out": "held-out", "more_robots": "1.5× robots", "hard": "hard split"}
 sys.path.insert(0, str(ROOT))
+from baselines.benchmark import row_of  # noqa: E402
 from baselines.plan import FAMILIES  # noqa: E402
 RATES = ROOT / "tests" / "data" / "pass_rates.json"
 PROFILES = ("dissertation", "robust")
@@ -110,7 +111,7 @@ def ci(v: list[float] | None, digits: int = 2) -> str:
 
 def seeds_of(cond: dict, row: str) -> list[str]:
     """The policies of a benchmark row ("PPO gains s0", ...), references as themselves."""
-    return sorted(n for n in cond if n == row or (n.rpartition(" s")[0] == row and n.rpartition(" s")[2].isdigit()))
+    return sorted(n for n in cond if n != "rows" and row_of(n) == row)
 
 
 def benchmark_tables() -> dict[str, str]:
