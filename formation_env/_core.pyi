@@ -19,6 +19,7 @@ __all__ = [
     "__version__",
     "_panic_for_tests",
     "default_gains",
+    "episode_keys",
     "families",
     "family_info",
     "reward_terms",
@@ -42,6 +43,8 @@ def _panic_for_tests(message: str) -> None:
     """Panics in Rust with `message` (tests: the guard turns it into InternalError)."""
 def reward_terms() -> list[str]: ...
 def families() -> list[str]: ...
+def episode_keys() -> list[str]:
+    """The episode statistics' names, in the column order of `Batch.step(episodes=...)`."""
 def rule_table() -> list[tuple[str, str]]:
     """The engineered rules of the robust profile: (name, description), in order."""
 def family_info(name: str) -> tuple[str, int, float, int]:
@@ -262,9 +265,15 @@ class Batch:
         truncated: _B1,
         success: _B1,
         reset: _B1,
-    ) -> Batch: ...
+        *,
+        state: _F32 | None = None,
+        episodes: _F32 | None = None,
+        sb3_infos: bool = False,
+        info_terms: bool = True,
+    ) -> list[dict[str, Any]] | None: ...
     def avf_actions(self) -> _F32: ...
     def states(self) -> _F32: ...
+    def states_into(self, out: _F32) -> None: ...
     def render(self, index: int = 0, width: int = 512, height: int = 512) -> npt.NDArray[np.uint8]: ...
     def alive(self) -> _B1: ...
     def to_bytes(self) -> bytes: ...

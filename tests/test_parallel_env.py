@@ -178,3 +178,33 @@ def test_torchrl_batched_env() -> None:
     for i, s in enumerate(singles):
         obs, _ = s.reset(seed=7 + i)
         assert torch.equal(td["robot", "observation"][i], torch.from_numpy(np.stack(list(obs.values()))))
+
+
+def test_torchrl_rollout_keeps_final_observations_across_resets() -> None:
+    """Each step's tensors are the native call's own (no shared buffers): a rollout across
+    a truncation holds the final observation under "next" and the new episode's first at
+    the root, world for world equal to PettingZoo envs stepped alone, states included."""
+    pytest.importorskip("torchrl")
+    import torch
+
+    from formation_env.envs.torchrl_env import FormationTorchRLEnv
+
+    steps, cycles = 14, 6
+    e = FormationTorchRLEnv(2, "shape", "residual", max_cycles=cycles)
+    e.set_seed(3)
+
+    def zero(td):
+        return td.set(("robot", "action"), torch.zeros(2, e.n_robots, 2))
+
+    td = e.rollout(steps, zero, break_when_any_done=False)
+    for i in range(2):
+        s = parallel_env(scenario="shape", action_mode="residual", max_cycles=cycles)
+        obs, _ = s.reset(seed=3 + i)
+        for t in range(steps):
+            assert torch.equal(td["robot", "observation"][i, t], torch.from_numpy(np.stack(list(obs.values())))), (i, t)
+            obs, *_ = s.step({a: np.zeros(2, np.float32) for a in s.agents})
+            assert torch.equal(td["next", "robot", "observation"][i, t], torch.from_numpy(np.stack(list(obs.values())))), (i, t)
+            assert torch.equal(td["next", "state"][i, t], torch.from_numpy(s.state())), (i, t)
+            if not s.agents:
+                obs, _ = s.reset()
+    assert td["next", "truncated"].sum() == 2 * (steps // cycles)

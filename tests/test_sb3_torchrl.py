@@ -22,18 +22,28 @@ def test_sb3_check_env(mode: str) -> None:
 @pytest.mark.parametrize("scenario,mode", [("sensor_network", "acceleration"), ("u_trap", "residual"), ("cooperative", "gains")])
 def test_sb3_adapter_equals_dummy_vec_env(scenario: str, mode: str) -> None:
     n = 3
-    ours = VecCheckNan(fe.FormationSB3VecEnv(n, scenario, mode, max_episode_steps=40), raise_exception=True)
+    ours = VecCheckNan(fe.FormationSB3VecEnv(n, scenario, mode, max_episode_steps=40, info_reward_terms=True), raise_exception=True)
+    lean = fe.FormationSB3VecEnv(n, scenario, mode, max_episode_steps=40)
     ref = DummyVecEnv([lambda: fe.FormationEnv(scenario, mode, max_steps=40) for _ in range(n)])
     ours.seed(9)
     ref.seed(9)
+    lean.seed(9)
     assert np.array_equal(ours.reset(), ref.reset())
+    lean.reset()
     rng = np.random.default_rng(0)
     dones_seen = 0
     for _ in range(100):
         a = rng.uniform(-1, 1, (n, *ours.action_space.shape)).astype(np.float32)
         o1, r1, d1, i1 = ours.step(a)
         o2, r2, d2, i2 = ref.step(a)
+        o3, r3, d3, i3 = lean.step(a)
         assert np.array_equal(o1, o2) and np.array_equal(r1, r2) and np.array_equal(d1, d2)
+        assert np.array_equal(o1, o3) and np.array_equal(r1, r3) and np.array_equal(d1, d3)
+        # Without info_reward_terms: the same infos less the terms, which are in reward_terms.
+        for x, y in zip(i2, i3):
+            assert y.keys() == x.keys() - set(fe.envs.spec.TERM_KEYS)
+            assert all(same(x[k], y[k]) for k in y)
+        assert np.array_equal(lean.reward_terms, [[x[k] for k in fe.envs.spec.TERM_KEYS] for x in i2])
         assert r1.dtype == r2.dtype
         for x, y in zip(i1, i2):
             assert x.keys() == y.keys()

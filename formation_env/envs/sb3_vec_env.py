@@ -1,7 +1,10 @@
 """``FormationSB3VecEnv``: a stable-baselines3 ``VecEnv`` over the native batch, so
 ``PPO("MlpPolicy", FormationSB3VecEnv(...))`` trains at batch speed. It behaves like a
-``DummyVecEnv`` of :class:`FormationEnv` (same seeds → same observations, rewards,
-dones and infos, with ``terminal_observation`` and ``TimeLimit.truncated``)."""
+``DummyVecEnv`` of :class:`FormationEnv` (same seeds → same observations, rewards and
+dones; infos with ``is_success``, ``TimeLimit.truncated`` and, where an episode ends,
+``terminal_observation`` and ``episode_metrics``). The per-step reward terms are in
+``reward_terms`` (B, 5), and in the infos too with ``info_reward_terms=True`` (then the
+infos equal the ``DummyVecEnv``'s, at some 20 % of the step's time for 4096 envs)."""
 
 from __future__ import annotations
 
@@ -20,22 +23,25 @@ from formation_env.envs import spec as S
 from formation_env.envs.vector_env import FormationVectorEnv
 
 
-# One step's info keys, in the order `step_wait` zips the values.
-_INFO_KEYS = (*S.TERM_KEYS, "is_success", "TimeLimit.truncated")
-
-
 class FormationSB3VecEnv(VecEnv):
     """Arguments as :class:`FormationVectorEnv` (``max_episode_steps`` is the time
-    limit; ``autoreset_mode`` is always SB3's: reset in the same step)."""
+    limit; ``autoreset_mode`` is always SB3's: reset in the same step), plus
+    ``info_reward_terms`` (the five ``reward_<term>`` in every step's infos)."""
 
     def __init__(
         self,
         num_envs: int = 8,
         scenario: str | os.PathLike[str] | Scenario = "shape",
         action_mode: str = "acceleration",
+        *,
+        info_reward_terms: bool = False,
         **kwargs: Any,
     ) -> None:
-        self._venv = FormationVectorEnv(num_envs, scenario, action_mode, copy=False, **kwargs)
+        if not isinstance(info_reward_terms, bool):
+            raise TypeError(f"info_reward_terms = {info_reward_terms!r}: must be True or False")
+        self._info_terms = info_reward_terms
+        # copy=True: every step writes a fresh observation array, returned as it is.
+        self._venv = FormationVectorEnv(num_envs, scenario, action_mode, copy=True, **kwargs)
         self._actions: np.ndarray | None = None
         self._seeds: list[int | None] = [None] * num_envs
         super().__init__(num_envs, self._venv.single_observation_space, self._venv.single_action_space)
@@ -46,12 +52,20 @@ class FormationSB3VecEnv(VecEnv):
         """The native batch (analytic actions, global states, frames)."""
         return self._venv.batch
 
+    @property
+    def reward_terms(self) -> np.ndarray:
+        """The last step's reward terms (B, 5) float64, columns as ``formation_env.envs.spec.TERMS``
+        (read-only view, overwritten by the next step)."""
+        view = self._venv._terms.view()
+        view.flags.writeable = False
+        return view
+
     def reset(self) -> np.ndarray:
         """Resets every env (with the seeds of ``seed()``, if set); returns observations (B, N·D) float32."""
         obs, _ = self._venv.reset(seed=self._seeds)
         self._seeds = [None] * self.num_envs
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        return obs.copy()
+        return obs
 
     def seed(self, seed: int | None = None) -> Sequence[None | int]:
         """Seeds used by the next ``reset`` (env i gets ``seed + i``), as SB3's envs do."""
@@ -69,18 +83,12 @@ class FormationSB3VecEnv(VecEnv):
         envs reset in the same step (``terminal_observation`` in their info)."""
         v = self._venv
         assert self._actions is not None, "step_async() must come before step_wait()"
-        v._step_native(np.asarray(self._actions, dtype=np.float32))
-        obs, reward, terminated, truncated = v._flat, v._reward, v._terminated, v._truncated
-        dones = terminated | truncated
-        cols = v._terms.T.tolist()
-        timeout = (truncated & ~terminated).tolist()
-        infos: list[dict[str, Any]] = [dict(zip(_INFO_KEYS, row)) for row in zip(*cols, v._success.tolist(), timeout)]
+        # One native call: the step, and the info dicts built natively.
+        infos = v._step_native(np.asarray(self._actions, dtype=np.float32), sb3_infos=True, info_terms=self._info_terms)
+        dones = v._terminated | v._truncated
         for i in np.flatnonzero(dones):
-            infos[i]["terminal_observation"] = v._final_obs[i].reshape(-1).copy()
-            if v._metrics:
-                infos[i]["episode_metrics"] = v._batch.episode_stats(int(i))
             self.reset_infos[i] = {}
-        return obs.copy(), reward.astype(np.float32), dones, infos
+        return v._flat, v._reward.astype(np.float32), dones, infos
 
     def close(self) -> None:
         """Closes the underlying vector env."""

@@ -20,15 +20,14 @@ try:
 except ImportError as e:  # pragma: no cover - exercised without the extra
     raise ImportError(f"FormationTorchRLEnv needs torchrl and tensordict ({e.name} is missing): pip install 'formation-env[train]'") from e
 
-from formation_env._core import OBS_LIMIT, Batch, Scenario
+from formation_env._core import OBS_LIMIT, Batch, Scenario, episode_keys
 from formation_env.envs import spec as S
 
 GROUP = "robot"
 #: The episode statistics of `info["episode_metrics"]`, as float32 entries (flags 0/1) of
 #: the output's "episode_metrics": a world's values on the step that ends its episode,
 #: NaN on every other step.
-EPISODE_KEYS = ("success", "reached", "time_to_target", "length", "time", "collisions", "obstacle_contacts", "min_clearance",
-                "min_robot_distance", "path_length", "control_effort", "final_tracking_error", "mean_formation_error")
+EPISODE_KEYS = tuple(episode_keys())
 
 
 class FormationTorchRLEnv(EnvBase):
@@ -52,18 +51,10 @@ class FormationTorchRLEnv(EnvBase):
         b, n, d = num_envs, self._batch.n_robots, self._batch.obs_dim
         a = self._batch.action_shape[-1]
         self.n_robots, self.action_mode = n, action_mode
-        self._buf = {
-            "obs": np.zeros((b, n, d), np.float32),
-            "final_obs": np.zeros((b, n, d), np.float32),
-            "reward": np.zeros(b, np.float64),
-            "agent_reward": np.zeros((b, n), np.float32),
-            "alive": np.zeros((b, n), np.bool_),
-            "terms": np.zeros((b, len(S.TERMS)), np.float64),
-            "terminated": np.zeros(b, np.bool_),
-            "truncated": np.zeros(b, np.bool_),
-            "success": np.zeros(b, np.bool_),
-            "reset": np.zeros(b, np.bool_),
-        }
+        self.obs_dim, self.state_dim = d, self._batch.state_dim
+        # The step's outputs the tensordicts do not carry, overwritten every step.
+        self._scratch = (np.zeros((b, n, d), np.float32), np.zeros(b, np.float64), np.zeros((b, len(S.TERMS)), np.float64),
+                         np.zeros(b, np.bool_), np.zeros(b, np.bool_))
         self._streams: list[int | None] = [None] * b
         self._seeded = False
         self._metrics = bool(options.get("episode_metrics", True))
@@ -106,48 +97,29 @@ class FormationTorchRLEnv(EnvBase):
         self._streams = [S.stream_seed(seeding.np_random(None if seed is None else seed + i)[0]) for i in range(self.batch_size[0])]
         self._seeded = True
 
-    def _episode_td(self, ended: np.ndarray) -> TensorDict:
-        """The ended worlds' episode statistics, NaN for the others."""
-        b = self.batch_size[0]
-        values = np.full((len(EPISODE_KEYS), b), np.nan, np.float32)
-        for i in np.flatnonzero(ended):
-            stats = self._batch.episode_stats(int(i))
-            if stats is not None:
-                values[:, i] = [float(stats[k]) for k in EPISODE_KEYS]
-        return TensorDict({k: torch.from_numpy(values[j]) for j, k in enumerate(EPISODE_KEYS)}, batch_size=(b,))
-
-    def _obs_td(self, terminated: np.ndarray, truncated: np.ndarray, ended: np.ndarray | None = None) -> TensorDict:
+    def _td(self, obs: torch.Tensor, alive: torch.Tensor, state: torch.Tensor, term: torch.Tensor, trunc: torch.Tensor,
+            episodes: torch.Tensor | None) -> TensorDict:
+        """One step's (or reset's) output from tensors the native call wrote (no copies)."""
         b, n = self.batch_size[0], self.n_robots
-        alive = torch.from_numpy(self._batch.alive())
-        term = torch.from_numpy(terminated.copy()).view(b, 1)
-        trunc = torch.from_numpy((truncated & ~terminated).copy()).view(b, 1)
+        term, trunc = term.view(b, 1), trunc.view(b, 1)
         robot_term = (~alive).unsqueeze(-1) | term.view(b, 1, 1)
         robot_trunc = trunc.view(b, 1, 1).expand(b, n, 1) & ~robot_term
-        extra = {"episode_metrics": self._episode_td(ended if ended is not None else np.zeros(b, np.bool_))} if self._metrics else {}
-        return TensorDict(
-            {
-                **extra,
-                GROUP: TensorDict(
-                    {
-                        "observation": torch.from_numpy(self._buf["obs"].copy()),
-                        "mask": alive,
-                        "terminated": robot_term,
-                        "truncated": robot_trunc,
-                        "done": robot_term | robot_trunc,
-                    },
-                    batch_size=(b, n),
-                ),
-                "state": torch.from_numpy(self._batch.states()),
-                "terminated": term,
-                "truncated": trunc,
-                "done": term | trunc,
-            },
-            batch_size=(b,),
-            device=self.device,
-        )
+        out = {
+            GROUP: TensorDict(
+                {"observation": obs, "mask": alive, "terminated": robot_term, "truncated": robot_trunc, "done": robot_term | robot_trunc},
+                batch_size=(b, n),
+            ),
+            "state": state,
+            "terminated": term,
+            "truncated": trunc,
+            "done": term | trunc,
+        }
+        if episodes is not None:
+            out["episode_metrics"] = TensorDict(dict(zip(EPISODE_KEYS, episodes.unbind(1))), batch_size=(b,))
+        return TensorDict(out, batch_size=(b,), device=self.device)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
-        b = self.batch_size[0]
+        b, n = self.batch_size[0], self.n_robots
         mask = None
         if tensordict is not None:
             r = tensordict.get("_reset", None)
@@ -155,24 +127,31 @@ class FormationTorchRLEnv(EnvBase):
                 r = tensordict.get((GROUP, "_reset"), None)
             if r is not None:
                 mask = r.reshape(b, -1).any(-1).cpu().numpy()
+                mask = None if mask.all() else mask
         if not self._seeded:
             self._set_seed(None)
         streams = self._streams
         self._streams = [None] * b
-        self._batch.reset(self._buf["obs"], streams, None if mask is None or mask.all() else mask)
-        if mask is None:
-            self._buf["terminated"][:] = False
-            self._buf["truncated"][:] = False
-        else:
-            self._buf["terminated"][mask] = False
-            self._buf["truncated"][mask] = False
-        return self._obs_td(self._buf["terminated"], self._buf["truncated"])
+        # A partial reset writes only its worlds' rows; TorchRL takes the others from
+        # the input, so they are zeros here (never the arrays a step handed out).
+        obs = torch.empty((b, n, self.obs_dim)) if mask is None else torch.zeros((b, n, self.obs_dim))
+        self._batch.reset(obs.numpy(), streams, mask)
+        state = torch.empty((b, self.state_dim))
+        self._batch.states_into(state.numpy())
+        term, trunc = torch.zeros(b, dtype=torch.bool), torch.zeros(b, dtype=torch.bool)
+        episodes = torch.full((b, len(EPISODE_KEYS)), float("nan")) if self._metrics else None
+        return self._td(obs, torch.from_numpy(self._batch.alive()), state, term, trunc, episodes)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = np.ascontiguousarray(tensordict.get((GROUP, "action")).detach().cpu().numpy(), dtype=np.float32)
-        f = self._buf
-        self._batch.step(action, False, f["obs"], f["final_obs"], f["reward"], f["agent_reward"], f["alive"], f["terms"],
-                         f["terminated"], f["truncated"], f["success"], f["reset"])
-        out = self._obs_td(f["terminated"], f["truncated"], f["terminated"] | f["truncated"])
-        out.set((GROUP, "reward"), torch.from_numpy(f["agent_reward"].copy()).unsqueeze(-1))
+        b, n = self.batch_size[0], self.n_robots
+        # Fresh tensors written by the one native call and handed out as they are.
+        obs, reward, alive = torch.empty((b, n, self.obs_dim)), torch.empty((b, n)), torch.empty((b, n), dtype=torch.bool)
+        term, trunc, state = torch.empty(b, dtype=torch.bool), torch.empty(b, dtype=torch.bool), torch.empty((b, self.state_dim))
+        episodes = torch.empty((b, len(EPISODE_KEYS))) if self._metrics else None
+        final_obs, rew, terms, success, reset = self._scratch
+        self._batch.step(action, False, obs.numpy(), final_obs, rew, reward.numpy(), alive.numpy(), terms, term.numpy(),
+                         trunc.numpy(), success, reset, state=state.numpy(), episodes=None if episodes is None else episodes.numpy())
+        out = self._td(obs, alive, state, term, trunc, episodes)
+        out.set((GROUP, "reward"), reward.unsqueeze(-1))
         return out

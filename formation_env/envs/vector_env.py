@@ -133,15 +133,17 @@ class FormationVectorEnv(S.JsonableSpec, VectorEnv):
             return self._flat, self._reward.copy(), self._terminated.copy(), self._truncated.copy(), infos
         return self._flat, self._reward, self._terminated, self._truncated, infos
 
-    def _step_native(self, actions: np.ndarray) -> None:
-        """The native step into the env's buffers (infos not built: the SB3 wrapper builds its own)."""
+    def _step_native(self, actions: np.ndarray, sb3_infos: bool = False, info_terms: bool = False) -> list[dict[str, Any]] | None:
+        """The native step into the env's buffers (infos not built; with `sb3_infos`, the
+        stable-baselines3 info dicts, built natively in the same call)."""
         # With `copy`, each step's observations go into a fresh array, which is returned as
         # is (no second pass over it); nothing writes into an array once returned.
         obs = np.empty_like(self._obs) if self.copy else self._obs
-        self._batch.step(S.as_array(actions), self.autoreset_mode == AutoresetMode.SAME_STEP, obs, self._final_obs,
-                         self._reward, self._agent_reward, self._alive, self._terms, self._terminated, self._truncated,
-                         self._success, self._reset)
+        infos = self._batch.step(S.as_array(actions), self.autoreset_mode == AutoresetMode.SAME_STEP, obs, self._final_obs,
+                                 self._reward, self._agent_reward, self._alive, self._terms, self._terminated, self._truncated,
+                                 self._success, self._reset, sb3_infos=sb3_infos, info_terms=info_terms)
         self._obs, self._flat = obs, obs.reshape(self.num_envs, -1)
+        return infos
 
     def _infos(self) -> dict[str, Any]:
         """Infos laid out exactly as ``SyncVectorEnv`` lays out the single envs' infos."""

@@ -30,6 +30,8 @@ pub struct BatchOut<'a> {
     pub success: &'a mut [bool],
     /// B: the task was reset after this step.
     pub reset: &'a mut [bool],
+    /// B × S global states after the step (after any autoreset), when given.
+    pub state: Option<&'a mut [f32]>,
 }
 
 /// Owned output buffers sized for a batch, for Rust callers (the Python bindings write
@@ -46,6 +48,7 @@ pub struct BatchBuffers {
     pub truncated: Vec<bool>,
     pub success: Vec<bool>,
     pub reset: Vec<bool>,
+    pub state: Vec<f32>,
 }
 
 impl BatchBuffers {
@@ -62,6 +65,7 @@ impl BatchBuffers {
             truncated: vec![false; b],
             success: vec![false; b],
             reset: vec![false; b],
+            state: vec![0.0; b * batch.task0().state_dim()],
         }
     }
 
@@ -78,6 +82,7 @@ impl BatchBuffers {
             truncated: &mut self.truncated,
             success: &mut self.success,
             reset: &mut self.reset,
+            state: Some(&mut self.state),
         }
     }
 }
@@ -85,6 +90,10 @@ impl BatchBuffers {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Batch {
     pub tasks: Vec<Task>,
+    /// One value per task standing in for the state rows when a step is not asked for
+    /// them, so that the parallel split has the same shape either way (never read).
+    #[serde(skip)]
+    no_state: Vec<f32>,
 }
 
 /// Below this many tasks per thread the batch runs sequentially.
@@ -104,7 +113,7 @@ impl Batch {
             return Err(CoreError::bad_value("num_envs", 0, "must be >= 1"));
         }
         let first = Task::new(cfg)?;
-        Ok(Self { tasks: vec![first; size] })
+        Ok(Self { tasks: vec![first; size], no_state: vec![0.0; size] })
     }
 
     pub fn len(&self) -> usize {
@@ -188,11 +197,23 @@ impl Batch {
         }
         let n = self.task0().n_robots();
         let od = n * self.task0().obs_dim();
+        let sd = self.task0().state_dim();
+        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state } = out;
+        if self.no_state.len() != b {
+            self.no_state.resize(b, 0.0); // once, after a restore
+        }
+        // Without state rows each task gets one unread stand-in value.
+        let (want_state, state, sw) = match state {
+            Some(s) if s.len() == b * sd => (true, s, sd),
+            Some(s) => return Err(CoreError::action("state", format!("expected {} values ({b} envs × {sd}), got {}", b * sd, s.len()))),
+            None => (false, &mut self.no_state[..], 1),
+        };
         // Runs of tasks stepped in order on one thread, so that each can prefetch the
         // next one's state (scattered over the heap; the cache misses of a large batch).
         let run = if parallel { (b / (RUNS_PER_THREAD * rayon::current_num_threads())).clamp(1, MAX_RUN) } else { b };
         // Run c: its tasks, their actions and their rows of the buffers.
         let step_run = |c: usize, ts: &mut [Task], act: &[f32], out: BatchOut<'_>| -> Result<()> {
+            let mut state = out.state;
             for k in 0..ts.len() {
                 if let Some(next) = ts.get(k + 1) {
                     next.prefetch();
@@ -211,13 +232,17 @@ impl Batch {
                     t.reset().map_err(|e| with_env(e, i))?;
                 }
                 t.observe(&mut out.obs[row(od)]);
+                if let Some(s) = state.as_deref_mut() {
+                    t.state(&mut s[row(sd)]);
+                }
             }
             Ok(())
         };
         if !parallel {
+            let out =
+                BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state: want_state.then_some(state) };
             return step_run(0, &mut self.tasks, actions, out);
         }
-        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset } = out;
         self.tasks
             .par_chunks_mut(run)
             .zip(actions.par_chunks(run * a.max(1)))
@@ -231,10 +256,24 @@ impl Batch {
             .zip(truncated.par_chunks_mut(run))
             .zip(success.par_chunks_mut(run))
             .zip(reset.par_chunks_mut(run))
+            .zip(state.par_chunks_mut(run * sw))
             .enumerate()
-            .try_for_each(|(c, (((((((((((ts, act), obs), final_obs), agent_reward), alive), terms), reward), terminated), truncated), success), reset))| {
-                step_run(c, ts, act, BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset })
-            })
+            .try_for_each(
+                |(c, ((((((((((((ts, act), obs), final_obs), agent_reward), alive), terms), reward), terminated), truncated), success), reset), state))| {
+                    let state = want_state.then_some(state);
+                    step_run(c, ts, act, BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state })
+                },
+            )
+    }
+
+    /// Writes every task's global state (B × S) into `out`.
+    pub fn states(&self, out: &mut [f32]) {
+        let sd = self.task0().state_dim();
+        if self.parallel() {
+            self.tasks.par_iter().zip(out.par_chunks_mut(sd)).with_min_len(MIN_PER_THREAD).for_each(|(t, o)| t.state(o));
+        } else {
+            self.tasks.iter().zip(out.chunks_mut(sd)).for_each(|(t, o)| t.state(o));
+        }
     }
 }
 
@@ -289,7 +328,8 @@ mod tests {
         }
     }
 
-    /// A batch (metrics off) follows the same trajectories as single tasks (metrics on),
+    /// A batch (metrics off) follows the same trajectories as single tasks (metrics on), global
+    /// states included,
     /// across autoresets of a randomized family: on two threads 37 tasks of 9 robots step
     /// in runs of 4 (the last one short), each prefetching the next; 6 tasks of 5 robots
     /// step on the calling thread.
@@ -305,6 +345,8 @@ mod tests {
             let mut bufs = BatchBuffers::new(&batch);
             pool.install(|| batch.reset(Some(&(0..b as u64).map(|i| Some(7 + i)).collect::<Vec<_>>()), None, &mut bufs.obs)).unwrap();
             let mut one = vec![0.0f32; n * d];
+            let sd = batch.tasks[0].state_dim();
+            let mut st = vec![0.0f32; sd];
             for (i, t) in singles.iter_mut().enumerate() {
                 t.seed(7 + i as u64);
                 t.reset().unwrap();
@@ -325,6 +367,8 @@ mod tests {
                     }
                     t.observe(&mut one);
                     assert_eq!(one, obs[i * n * d..(i + 1) * n * d], "step {step} env {i}");
+                    t.state(&mut st);
+                    assert_eq!(st, bufs.state[i * sd..(i + 1) * sd], "state, step {step} env {i}");
                 }
             }
             assert!(resets >= b, "every env should have been reset at least once, got {resets} resets");

@@ -4,15 +4,16 @@
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3};
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyList};
 
 use formation_core::CoreError;
 use formation_core::batch::{Batch, BatchOut};
 use formation_core::render::Renderer;
-use formation_core::task::ActionMode;
+use formation_core::task::{ActionMode, EpisodeStats};
 
 use crate::error::{guard, to_py};
 use crate::read_action::read_f32;
+use crate::step_infos::{self, Outputs, Sb3Keys};
 use crate::task_spec::PyTaskSpec;
 
 /// `num_envs` (B) tasks of one `TaskSpec` stepped in one native call with the GIL
@@ -22,6 +23,7 @@ pub struct PyBatch {
     batch: Batch,
     buf: Vec<f32>,
     renderer: Option<Renderer>,
+    sb3_keys: Option<Sb3Keys>,
 }
 
 fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
@@ -40,7 +42,7 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
 impl PyBatch {
     #[new]
     fn new(spec: &PyTaskSpec, num_envs: usize) -> PyResult<Self> {
-        guard(|| Ok(Self { batch: Batch::new(spec.cfg.clone(), num_envs).map_err(to_py)?, buf: Vec::new(), renderer: None }))
+        guard(|| Ok(Self { batch: Batch::new(spec.cfg.clone(), num_envs).map_err(to_py)?, buf: Vec::new(), renderer: None, sb3_keys: None }))
     }
 
     /// Seeds env i's episode stream with `streams[i]` (if given) and resets the envs in
@@ -67,30 +69,51 @@ impl PyBatch {
     }
 
     /// Steps all envs with `actions` (B, *action_shape) and writes the results into the
-    /// given buffers; with `autoreset`, finished envs restart in the same call.
-    #[pyo3(signature = (actions, autoreset, obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset))]
+    /// given buffers; with `autoreset`, finished envs restart in the same call. Optional
+    /// outputs of the same call: `state` (B, S) the global states after the step,
+    /// `episodes` (B, K) the statistics of the episodes that ended in this step (NaN rows
+    /// for the others; K as `episode_keys()`), and with `sb3_infos` the list of
+    /// stable-baselines3 info dicts (returned; else None), the reward terms in them with
+    /// `info_terms`.
+    #[pyo3(signature = (actions, autoreset, obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, *, state = None, episodes = None, sb3_infos = false, info_terms = true))]
     #[allow(clippy::too_many_arguments)]
-    fn step(
+    fn step<'py>(
         &mut self,
-        py: Python<'_>,
-        actions: &Bound<'_, PyAny>,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
         autoreset: bool,
-        mut obs: PyReadwriteArray3<'_, f32>,
-        mut final_obs: PyReadwriteArray3<'_, f32>,
-        mut reward: PyReadwriteArray1<'_, f64>,
-        mut agent_reward: PyReadwriteArray2<'_, f32>,
-        mut alive: PyReadwriteArray2<'_, bool>,
-        mut terms: PyReadwriteArray2<'_, f64>,
-        mut terminated: PyReadwriteArray1<'_, bool>,
-        mut truncated: PyReadwriteArray1<'_, bool>,
-        mut success: PyReadwriteArray1<'_, bool>,
-        mut reset: PyReadwriteArray1<'_, bool>,
-    ) -> PyResult<()> {
+        mut obs: PyReadwriteArray3<'py, f32>,
+        mut final_obs: PyReadwriteArray3<'py, f32>,
+        mut reward: PyReadwriteArray1<'py, f64>,
+        mut agent_reward: PyReadwriteArray2<'py, f32>,
+        mut alive: PyReadwriteArray2<'py, bool>,
+        mut terms: PyReadwriteArray2<'py, f64>,
+        mut terminated: PyReadwriteArray1<'py, bool>,
+        mut truncated: PyReadwriteArray1<'py, bool>,
+        mut success: PyReadwriteArray1<'py, bool>,
+        mut reset: PyReadwriteArray1<'py, bool>,
+        state: Option<PyReadwriteArray2<'py, f32>>,
+        episodes: Option<PyReadwriteArray2<'py, f32>>,
+        sb3_infos: bool,
+        info_terms: bool,
+    ) -> PyResult<Option<Bound<'py, PyList>>> {
         guard(|| {
             let (b, n, d) = (self.batch.len(), self.n_robots(), self.obs_dim());
+            if sb3_infos && !autoreset {
+                return Err(to_py(CoreError::bad_value("sb3_infos", true, "needs autoreset=True (stable-baselines3 resets in the same step)")));
+            }
             let mut dims = vec![b];
             dims.extend(self.action_shape());
             read_f32("actions", actions, &dims, &mut self.buf)?;
+            let (mut state, mut episodes) = (state, episodes);
+            let state = match state.as_mut() {
+                Some(s) => Some(slice_mut("state", s, b * self.state_dim())?),
+                None => None,
+            };
+            let episodes = match episodes.as_mut() {
+                Some(e) => Some(slice_mut("episodes", e, b * EpisodeStats::NAMES.len())?),
+                None => None,
+            };
             let out = BatchOut {
                 obs: slice_mut("obs", &mut obs, b * n * d)?,
                 final_obs: slice_mut("final_obs", &mut final_obs, b * n * d)?,
@@ -102,9 +125,40 @@ impl PyBatch {
                 truncated: slice_mut("truncated", &mut truncated, b)?,
                 success: slice_mut("success", &mut success, b)?,
                 reset: slice_mut("reset", &mut reset, b)?,
+                state,
             };
             let (batch, acts) = (&mut self.batch, &self.buf);
-            py.detach(|| batch.step(acts, autoreset, out)).map_err(to_py)
+            py.detach(|| batch.step(acts, autoreset, out)).map_err(to_py)?;
+            let (term, trunc) = (terminated.as_slice().expect("checked"), truncated.as_slice().expect("checked"));
+            if let Some(e) = episodes {
+                episode_rows(&self.batch, term, trunc, e);
+            }
+            if !sb3_infos {
+                return Ok(None);
+            }
+            if self.sb3_keys.is_none() {
+                self.sb3_keys = Some(Sb3Keys::new(py)?);
+            }
+            let o = Outputs {
+                terms: terms.as_slice().expect("checked"),
+                success: success.as_slice().expect("checked"),
+                terminated: term,
+                truncated: trunc,
+                reset: reset.as_slice().expect("checked"),
+                final_obs: final_obs.as_slice().expect("checked"),
+                od: n * d,
+            };
+            step_infos::sb3_infos(py, self.sb3_keys.as_ref().expect("set above"), &self.batch.tasks, o, info_terms).map(Some)
+        })
+    }
+
+    /// Writes the global states (B, S) into `out`.
+    fn states_into(&self, py: Python<'_>, mut out: PyReadwriteArray2<'_, f32>) -> PyResult<()> {
+        guard(|| {
+            let o = slice_mut("out", &mut out, self.batch.len() * self.state_dim())?;
+            let batch = &self.batch;
+            py.detach(|| batch.states(o));
+            Ok(())
         })
     }
 
@@ -125,10 +179,7 @@ impl PyBatch {
         let sd = self.batch.tasks[0].state_dim();
         let a = PyArray2::<f32>::zeros(py, [self.batch.len(), sd], false);
         // SAFETY: fresh array, no other reference.
-        let s = unsafe { a.as_slice_mut() }.expect("contiguous");
-        for (t, o) in self.batch.tasks.iter().zip(s.chunks_mut(sd)) {
-            t.state(o);
-        }
+        self.batch.states(unsafe { a.as_slice_mut() }.expect("contiguous"));
         a
     }
 
@@ -230,7 +281,18 @@ impl PyBatch {
     fn from_bytes(state: &[u8]) -> PyResult<Self> {
         guard(|| {
             let batch: Batch = ciborium::from_reader(state).map_err(|e| to_py(CoreError::State(format!("cannot restore batch state: {e}"))))?;
-            Ok(Self { batch, buf: Vec::new(), renderer: None })
+            Ok(Self { batch, buf: Vec::new(), renderer: None, sb3_keys: None })
         })
+    }
+}
+
+/// Row i of `out` (B × K): the statistics of world i's episode if it ended in this step, NaN otherwise.
+fn episode_rows(batch: &Batch, terminated: &[bool], truncated: &[bool], out: &mut [f32]) {
+    let k = EpisodeStats::NAMES.len();
+    for (i, (t, row)) in batch.tasks.iter().zip(out.chunks_mut(k)).enumerate() {
+        match t.episode.as_ref().filter(|_| terminated[i] || truncated[i]) {
+            Some(e) => row.iter_mut().zip(e.values()).for_each(|(o, v)| *o = v as f32),
+            None => row.fill(f32::NAN),
+        }
     }
 }

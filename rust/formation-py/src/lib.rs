@@ -7,6 +7,7 @@ mod error;
 mod read_action;
 mod scenario;
 mod simulator;
+mod step_infos;
 mod task;
 mod task_spec;
 
@@ -30,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_spec::reward_terms, m)?)?;
     m.add_function(wrap_pyfunction!(task_spec::families, m)?)?;
     m.add_function(wrap_pyfunction!(task_spec::family_info, m)?)?;
+    m.add_function(wrap_pyfunction!(episode_keys, m)?)?;
     m.add("ScenarioError", py.get_type::<error::ScenarioError>())?;
     m.add("ActionError", py.get_type::<error::ActionError>())?;
     m.add("StateError", py.get_type::<error::StateError>())?;
@@ -51,6 +53,12 @@ fn default_gains<'py>(py: Python<'py>, controller: &str) -> PyResult<Bound<'py, 
         pyo3::exceptions::PyValueError::new_err(format!("controller = {controller:?}: must be one of {}", names.join(", ")))
     })?;
     simulator::gain_list(py, &formation_core::controller::default_gains(kind))
+}
+
+/// The names of the episode statistics, in the column order of `Batch.step(episodes=...)`.
+#[pyfunction]
+fn episode_keys() -> Vec<&'static str> {
+    formation_core::task::EpisodeStats::NAMES.to_vec()
 }
 
 /// The engineered rules of the robust profile: `(name, description)` pairs, in order.

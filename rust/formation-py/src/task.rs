@@ -325,19 +325,13 @@ impl PyTask {
 /// so vector envs stack them into arrays as gymnasium does).
 pub fn episode_dict<'py>(py: Python<'py>, e: &formation_core::task::EpisodeStats) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let opt = |x: f64| if x.is_finite() { x } else { f64::NAN };
-    d.set_item("success", e.success)?;
-    d.set_item("reached", e.reached)?;
-    d.set_item("time_to_target", e.time_to_target.unwrap_or(f64::NAN))?;
-    d.set_item("length", e.steps)?;
-    d.set_item("time", e.time)?;
-    d.set_item("collisions", e.collisions)?;
-    d.set_item("obstacle_contacts", e.obstacle_contacts)?;
-    d.set_item("min_clearance", opt(e.min_clearance))?;
-    d.set_item("min_robot_distance", opt(e.min_robot_distance))?;
-    d.set_item("path_length", e.path_length)?;
-    d.set_item("control_effort", e.control_effort)?;
-    d.set_item("final_tracking_error", opt(e.final_tracking_error))?;
-    d.set_item("mean_formation_error", opt(e.mean_formation_error))?;
+    // Typed as they read: flags bool, counts int, the rest float (NaN where undefined).
+    for (name, v) in formation_core::task::EpisodeStats::NAMES.iter().zip(e.values()) {
+        match *name {
+            "success" | "reached" => d.set_item(name, v != 0.0)?,
+            "length" | "collisions" | "obstacle_contacts" => d.set_item(name, v as u64)?,
+            _ => d.set_item(name, v)?,
+        }
+    }
     Ok(d)
 }

@@ -93,6 +93,44 @@ pub struct EpisodeStats {
 }
 
 impl EpisodeStats {
+    /// The statistics' names, in the order of [`EpisodeStats::values`].
+    pub const NAMES: [&'static str; 13] = [
+        "success",
+        "reached",
+        "time_to_target",
+        "length",
+        "time",
+        "collisions",
+        "obstacle_contacts",
+        "min_clearance",
+        "min_robot_distance",
+        "path_length",
+        "control_effort",
+        "final_tracking_error",
+        "mean_formation_error",
+    ];
+
+    /// The statistics as numbers (flags 0/1; NaN where undefined: no time to target, no
+    /// clearance or distance measured), in the order of [`EpisodeStats::NAMES`].
+    pub fn values(&self) -> [f64; 13] {
+        let opt = |x: f64| if x.is_finite() { x } else { f64::NAN };
+        [
+            self.success as u8 as f64,
+            self.reached as u8 as f64,
+            self.time_to_target.unwrap_or(f64::NAN),
+            self.steps as f64,
+            self.time,
+            self.collisions as f64,
+            self.obstacle_contacts as f64,
+            opt(self.min_clearance),
+            opt(self.min_robot_distance),
+            self.path_length,
+            self.control_effort,
+            opt(self.final_tracking_error),
+            opt(self.mean_formation_error),
+        ]
+    }
+
     fn of(sim: &Sim, success: bool) -> Self {
         let m = &sim.metrics;
         Self {
