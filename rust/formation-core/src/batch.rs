@@ -376,4 +376,37 @@ mod tests {
             assert!(singles.iter().all(|t| t.sim.metrics_enabled()));
         }
     }
+
+    /// A large world builds its observation rows on both threads, bit for bit as on one,
+    /// alone and as one of a batch (the batch's worlds and their rows both on the pool).
+    #[test]
+    fn large_worlds_observe_the_same_on_two_threads() {
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let cfg = shape_family(2100, None);
+        let (b, steps) = (2, 3);
+        let mut batch = Batch::new(cfg.clone(), b).unwrap();
+        let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
+        let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
+        assert!(n >= crate::observe::PARALLEL_MIN_ROBOTS);
+        let mut bufs = BatchBuffers::new(&batch);
+        two.install(|| batch.reset(Some(&[Some(5), Some(6)]), None, &mut bufs.obs)).unwrap();
+        let mut want = vec![0.0f32; n * d];
+        for (i, t) in singles.iter_mut().enumerate() {
+            t.seed(5 + i as u64);
+            one.install(|| t.reset()).unwrap();
+        }
+        for step in 0..steps {
+            let act: Vec<f32> = (0..a * b).map(|k| (((k * 5 + step * 3) % 11) as f32 / 5.0) - 1.0).collect();
+            two.install(|| batch.step(&act, true, bufs.out())).unwrap();
+            for (i, t) in singles.iter_mut().enumerate() {
+                one.install(|| t.step(&act[i * a..(i + 1) * a])).unwrap();
+                one.install(|| t.observe(&mut want));
+                assert!(want == bufs.obs[i * n * d..(i + 1) * n * d], "step {step} world {i}");
+                let mut got = vec![0.0f32; n * d];
+                two.install(|| t.observe(&mut got));
+                assert!(got == want, "alone, step {step} world {i}");
+            }
+        }
+    }
 }

@@ -31,6 +31,7 @@
 
 use std::cell::RefCell;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Diagnostics, Role};
@@ -91,6 +92,12 @@ impl ObsConfig {
 #[derive(Clone, Debug, Default)]
 pub struct Observer {
     grid: Grid,
+    rows: RowScratch,
+}
+
+/// What building one robot's row needs besides the world: reset or grown before use.
+#[derive(Clone, Debug, Default)]
+struct RowScratch {
     best: Nearest,
     /// A direct scan's candidates, ascending by index: squared distance and index.
     cand_d2: Vec<f64>,
@@ -99,9 +106,40 @@ pub struct Observer {
     points: Vec<Vec2>,
 }
 
+impl RowScratch {
+    /// Grown only: every entry is written before it is read.
+    fn fit(&mut self, robots: usize, obstacles: usize) {
+        if self.points.len() < obstacles {
+            self.points.resize(obstacles, Vec2::zeros());
+        }
+        if self.cand.len() < robots {
+            self.cand_d2.resize(robots, 0.0);
+            self.cand.resize(robots, 0);
+        }
+    }
+}
+
 thread_local! {
     /// One per thread, not per task: a batch's tasks share buffers that stay in cache.
     static OBSERVER: RefCell<Observer> = RefCell::default();
+    /// A pool thread's row scratch while it builds rows of a large world (no job nests in it).
+    static ROWS: RefCell<RowScratch> = RefCell::default();
+}
+
+/// A world of at least this many robots builds its rows on every core: at 10 000 robots
+/// they are some 70 % of a learning step.
+pub(crate) const PARALLEL_MIN_ROBOTS: usize = 2048;
+/// Rows per parallel job.
+const ROWS_PER_JOB: usize = 256;
+
+/// The read-only inputs of every row.
+struct Inputs<'a> {
+    cfg: &'a ObsConfig,
+    world: &'a World,
+    diag: &'a Diagnostics,
+    u_avf: &'a [Vec2],
+    time_frac: f64,
+    grid: &'a Grid,
 }
 
 /// The most neighbours or obstacle points a row holds (`ObsConfig` validation).
@@ -177,33 +215,46 @@ fn leader_of(diag: &Diagnostics, i: usize) -> i32 {
 }
 
 impl Observer {
-    /// Runs `f` with this thread's observer.
+    /// Runs `f` with this thread's observer, taken out for the call: a large world's rows
+    /// are built by jobs on the pool, and a thread waiting on them may be handed another
+    /// world's step, which then finds an empty observer (and grows it) instead of a borrowed one.
     pub fn with<R>(f: impl FnOnce(&mut Observer) -> R) -> R {
-        OBSERVER.with_borrow_mut(f)
+        let mut o = OBSERVER.take();
+        let r = f(&mut o);
+        OBSERVER.set(o);
+        r
     }
 
     /// Writes the N × D observation matrix into `out` (row-major). `u_avf` is read only
     /// when `cfg.include_avf`; `time_frac` is the elapsed fraction of the scenario duration.
+    /// Rows are independent, so a large world's are built in parallel, bit for bit the same.
     pub fn observe(&mut self, cfg: &ObsConfig, world: &World, diag: &Diagnostics, u_avf: &[Vec2], time_frac: f64, out: &mut [f32]) {
         let d = cfg.dim();
-        let n = world.n_robots();
+        let (n, m) = (world.n_robots(), world.spec.obstacles.len());
         debug_assert_eq!(out.len(), n * d);
         self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
-        // Grown only: every entry is written before it is read.
-        if self.points.len() < world.spec.obstacles.len() {
-            self.points.resize(world.spec.obstacles.len(), Vec2::zeros());
-        }
-        if self.cand.len() < n {
-            self.cand_d2.resize(n, 0.0);
-            self.cand.resize(n, 0);
-        }
-        for i in 0..n {
-            self.observe_robot(cfg, world, diag, u_avf, time_frac, i, &mut out[i * d..(i + 1) * d]);
+        let inputs = Inputs { cfg, world, diag, u_avf, time_frac, grid: &self.grid };
+        if n >= PARALLEL_MIN_ROBOTS && rayon::current_num_threads() > 1 {
+            out.par_chunks_mut(ROWS_PER_JOB * d).enumerate().for_each(|(c, rows)| {
+                ROWS.with_borrow_mut(|s| {
+                    s.fit(n, m);
+                    for (k, row) in rows.chunks_mut(d).enumerate() {
+                        s.observe_robot(&inputs, c * ROWS_PER_JOB + k, row);
+                    }
+                })
+            });
+        } else {
+            self.rows.fit(n, m);
+            for (i, row) in out.chunks_mut(d).enumerate() {
+                self.rows.observe_robot(&inputs, i, row);
+            }
         }
     }
+}
 
-    #[allow(clippy::too_many_arguments)]
-    fn observe_robot(&mut self, cfg: &ObsConfig, world: &World, diag: &Diagnostics, u_avf: &[Vec2], time_frac: f64, i: usize, row: &mut [f32]) {
+impl RowScratch {
+    fn observe_robot(&mut self, inputs: &Inputs<'_>, i: usize, row: &mut [f32]) {
+        let Inputs { cfg, world, diag, u_avf, time_frac, grid } = *inputs;
         if !world.alive[i] {
             row.fill(0.0);
             return;
@@ -245,7 +296,7 @@ impl Observer {
         // The k smallest (distance², index) pairs do not depend on the visiting order.
         let best = &mut self.best;
         best.clear(cfg.neighbours);
-        if self.grid.is_brute() {
+        if grid.is_brute() {
             // A direct scan without the visitor closure (the same candidates), gathered
             // without a branch on the distance test, whose outcome is random.
             let r2 = cfg.sensing_radius * cfg.sensing_radius;
@@ -261,7 +312,7 @@ impl Observer {
                 best.insert(d2, j);
             }
         } else {
-            self.grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
+            grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
         }
         for (slot, &(_, j)) in slots.chunks_exact_mut(NEIGHBOUR_DIM).zip(best.as_slice()) {
             let ([x, y], [vx, vy]) = (pair(world.est_pos[j as usize] - p, inv_l), pair(world.est_vel[j as usize] - v, inv_v));

@@ -8,6 +8,7 @@ use super::Diagnostics;
 use super::gains::RobotGains;
 use crate::math::Vec2;
 use crate::world::grid::Grid;
+use crate::world::lists::ParLists;
 
 /// Neighbour sets `{ j ≠ i alive : |p_i − p_j| ≤ r }` of every alive robot, ascending,
 /// optionally thinned to the Gabriel graph beyond a spacing (`build_links`).
@@ -17,6 +18,8 @@ pub struct Neighbourhood {
     scratch: Vec<u32>,
     start: Vec<u32>,
     items: Vec<u32>,
+    #[serde(skip)]
+    par: ParLists,
     /// The inputs of the sets held now, bit for bit (`control` after `update` asks for
     /// the same sets again; they are then reused).
     #[serde(skip)]
@@ -38,7 +41,14 @@ impl Neighbourhood {
     }
 
     pub fn with_capacity(n: usize) -> Self {
-        Self { grid: Grid::default(), scratch: Vec::with_capacity(n), start: Vec::with_capacity(n + 1), items: Vec::with_capacity(n * 8), key: None }
+        Self {
+            grid: Grid::default(),
+            scratch: Vec::with_capacity(n),
+            start: Vec::with_capacity(n + 1),
+            items: Vec::with_capacity(n * 8),
+            par: ParLists::default(),
+            key: None,
+        }
     }
 
     /// Recomputes the sets for radius `r` (linear in N through the grid); a call with
@@ -73,18 +83,29 @@ impl Neighbourhood {
         self.start.clear();
         self.items.clear();
         self.start.push(0);
-        for i in 0..pos.len() {
+        let grid = &self.grid;
+        let list = |i: usize, scratch: &mut Vec<u32>, out: &mut Vec<u32>| {
             if alive[i] {
-                self.grid.within(pos, alive, i, r, &mut self.scratch);
-                let set = &self.scratch;
+                grid.within(pos, alive, i, r, scratch);
                 if let Some(r0) = thin {
                     let r0_2 = r0 * r0;
-                    self.items.extend(set.iter().copied().filter(|&j| !shadowed(pos, i, j as usize, set, r0_2)));
+                    out.extend(scratch.iter().copied().filter(|&j| !shadowed(pos, i, j as usize, scratch, r0_2)));
                 } else {
-                    self.items.extend_from_slice(set);
+                    out.extend_from_slice(scratch);
                 }
             }
-            self.start.push(self.items.len() as u32);
+        };
+        if ParLists::worth(pos.len()) {
+            let (start, items) = (&mut self.start, &mut self.items);
+            self.par.build(pos.len(), list, |_, l| {
+                items.extend_from_slice(l);
+                start.push(items.len() as u32);
+            });
+        } else {
+            for i in 0..pos.len() {
+                list(i, &mut self.scratch, &mut self.items);
+                self.start.push(self.items.len() as u32);
+            }
         }
     }
 
@@ -178,6 +199,25 @@ mod tests {
             }
             let brute = (0..pos.len()).filter(|&j| j != i && alive[i] && alive[j] && (pos[i] - pos[j]).norm() <= 20.0).count();
             assert_eq!(s.len(), brute);
+        }
+    }
+
+    /// A large swarm's sets, built on two threads, are those of one thread, thinned or not.
+    #[test]
+    fn large_swarms_build_the_same_sets_on_two_threads() {
+        let n = 3000;
+        let pos: Vec<Vec2> = (0..n).map(|k| vec2((k % 60) as f64 * 9.0 + (k % 7) as f64, (k / 60) as f64 * 8.0 + (k % 5) as f64)).collect();
+        let alive: Vec<bool> = (0..n).map(|k| k % 13 != 4).collect();
+        let pools = [1, 2].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap());
+        for thin in [None, Some(12.0)] {
+            let [one, two] = [&pools[0], &pools[1]].map(|p| {
+                let mut h = Neighbourhood::with_capacity(n);
+                p.install(|| h.build_links(&pos, &alive, 25.0, thin));
+                (0..n).map(|i| h.of(i).to_vec()).collect::<Vec<_>>()
+            });
+            let links = one.iter().map(Vec::len).sum::<usize>();
+            assert!(links > 3 * n, "{links} links");
+            assert!(one == two, "thin {thin:?}");
         }
     }
 

@@ -3,6 +3,7 @@
 
 pub mod dynamics;
 pub mod grid;
+pub mod lists;
 pub mod neighbours;
 pub mod noise;
 pub mod obstacle;

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::grid::Grid;
+use super::lists::ParLists;
 use crate::math::{Vec2, flat};
 
 const NOT_YET: (u32, u32) = (u32::MAX, 0);
@@ -23,6 +24,8 @@ pub struct Neighbours {
     key_pos: Vec<Vec2>,
     key_alive: Vec<bool>,
     key_radius: Vec<f64>,
+    #[serde(skip)]
+    par: ParLists,
 }
 
 impl Neighbours {
@@ -48,6 +51,21 @@ impl Neighbours {
         self.span.clear();
         self.span.resize(n, NOT_YET);
         self.items.clear();
+        if ParLists::worth(n) {
+            // A large world: every list now, on every core (the same lists `of` builds).
+            let Self { grid, span, items, key_pos, key_alive, key_radius, par, .. } = self;
+            let list = |i: usize, scratch: &mut Vec<u32>, out: &mut Vec<u32>| {
+                if key_alive[i] {
+                    grid.within(key_pos, key_alive, i, key_radius[i], scratch);
+                    out.extend_from_slice(scratch);
+                }
+            };
+            par.build(n, list, |i, l| {
+                let a = items.len() as u32;
+                items.extend_from_slice(l);
+                span[i] = (a, items.len() as u32);
+            });
+        }
     }
 
     /// Robot i's neighbours at the state of the last `update`, ascending (empty for a
@@ -83,11 +101,19 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// Small swarms build lists on request, large ones all at once on two threads: the
+    /// same lists either way.
     #[test]
     fn lists_equal_grid_queries_and_follow_changes() {
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for (n, side) in [(400, 300.0), (2500, 900.0)] {
+            two.install(|| lists_follow(n, side));
+        }
+    }
+
+    fn lists_follow(n: usize, side: f64) {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
-        let n = 400;
-        let mut pos: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.random_range(0.0..300.0), rng.random_range(0.0..300.0))).collect();
+        let mut pos: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side))).collect();
         let mut alive: Vec<bool> = (0..n).map(|i: usize| !i.is_multiple_of(13)).collect();
         let radius = |i: usize| if i.is_multiple_of(2) { 20.0 } else { 35.0 };
         let mut nb = Neighbours::default();
@@ -102,7 +128,7 @@ mod tests {
             for i in (0..n).rev().chain(0..n) {
                 if alive[i] {
                     brute.within(&pos, &alive, i, radius(i), &mut want);
-                    assert_eq!(nb.of(i), &want[..], "round {round} robot {i}");
+                    assert_eq!(nb.of(i), &want[..], "round {round} robot {i} of {n}");
                 } else {
                     assert!(nb.of(i).is_empty());
                 }
