@@ -17,6 +17,12 @@ controller's u is computed in Rust inside the same native step call). Two more r
 run one preset (`FLOOR_PRESET`) with its formation controller and again with controller
 "none": the difference is what the controller's per-step update (nodes, roles, errors,
 which the observations and rewards read) costs.
+
+The trainers' doors are measured against our native batch of the same size: the SB3
+`VecEnv`, TorchRL's `step_and_maybe_reset` (what its collectors call), `rollout` and
+`Collector` (16 steps per call, default settings), and the PettingZoo parallel env
+against one `gym.make` env. Large worlds: one world of N robots (the cooperative family,
+AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
 """
 
 from __future__ import annotations
@@ -133,6 +139,84 @@ def _ours_vector(n_envs: int, avf: bool, controller: str | None = None) -> tuple
     return step, n_envs, N_AGENTS
 
 
+def _ours_sb3(n_envs: int) -> tuple[Callable[[int], int], int, int]:
+    from formation_env.envs.sb3_vec_env import FormationSB3VecEnv
+
+    env = FormationSB3VecEnv(n_envs, "shape", "acceleration")
+    env.seed(0)
+    env.reset()
+    rng = np.random.default_rng(0)
+    pool = [rng.uniform(-1, 1, (n_envs, *env.action_space.shape)).astype(np.float32) for _ in range(8)]
+
+    def step(k: int) -> int:
+        env.step_async(pool[k % 8])
+        env.step_wait()  # SB3 resets finished envs inside the step
+        return n_envs
+
+    return step, n_envs, N_AGENTS
+
+
+T_CHUNK = 16  # steps per rollout / collector batch
+
+
+def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int]:
+    import torch
+
+    torch.set_num_threads(1)  # the env's own threads do the work; torch only moves tensors
+    from formation_env.envs.torchrl_env import GROUP, FormationTorchRLEnv
+
+    env = FormationTorchRLEnv(n_envs, "shape", "acceleration")
+    env.set_seed(0)
+    g = torch.Generator().manual_seed(0)
+    pool = [torch.rand((n_envs, N_AGENTS, 2), generator=g) * 2 - 1 for _ in range(8)]
+    calls = [0]
+
+    def policy(td: Any) -> Any:  # actions drawn before timing, as for every row
+        calls[0] += 1
+        return td.set((GROUP, "action"), pool[calls[0] % 8])
+
+    if how == "step":
+        state = {"td": env.reset()}
+
+        def step(k: int) -> int:
+            _, state["td"] = env.step_and_maybe_reset(policy(state["td"]))
+            return n_envs
+
+    elif how == "rollout":
+        state = {"td": env.reset()}
+
+        def step(k: int) -> int:
+            out = env.rollout(T_CHUNK, policy, break_when_any_done=False, auto_reset=False, tensordict=state["td"])
+            state["td"] = env.step_mdp(out[..., -1])  # the next chunk goes on from the last step
+            return n_envs * T_CHUNK
+
+    else:
+        from torchrl.collectors import Collector
+
+        batches = iter(Collector(env, policy, frames_per_batch=n_envs * T_CHUNK, total_frames=-1))
+
+        def step(k: int) -> int:
+            next(batches)
+            return n_envs * T_CHUNK
+
+    return step, n_envs, N_AGENTS
+
+
+def _ours_world(robots: int) -> tuple[Callable[[int], int], int, int]:
+    """One world of `robots` robots (threads from RAYON_NUM_THREADS, set per row)."""
+    from formation_env.envs import FormationVectorEnv
+
+    env = FormationVectorEnv(1, "cooperative", "residual", robots=robots, copy=False)
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+
+    def step(k: int) -> int:
+        env.step(zero)
+        return 1
+
+    return step, 1, robots
+
+
 def _mpe2_spread() -> tuple[Callable[[int], int], int, int]:
     from mpe2 import simple_spread_v3
 
@@ -191,6 +275,17 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         for b in (8, 1024, 4096)
         for avf in (False, True)
     },
+    **{f"ours_sb3_{b}": (f"ours FormationSB3VecEnv × {b}, random", (lambda b=b: _ours_sb3(b))) for b in (1024, 4096)},
+    **{
+        f"ours_torchrl_{how}_{b}": (f"ours FormationTorchRLEnv × {b}, {label}, random", (lambda b=b, how=how: _ours_torchrl(b, how)))
+        for how, label in (("step", "step_and_maybe_reset"), ("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
+        for b in (1024, 4096)
+    },
+    **{
+        f"ours_world_{n}_t{t}": (f"ours one world of {n:,} robots (cooperative, AVF acting), {t} thread{'s' if t > 1 else ''}", (lambda n=n: _ours_world(n)))
+        for n in (10_000, 100_000)
+        for t in (1, 2)
+    },
     # What the formation controller's update costs a step: one preset, with and without it.
     "ours_vector_4096_preset": (f"ours VectorEnv × 4096, {FLOOR_PRESET}, random", lambda: _ours_vector(4096, False, "shape")),
     "ours_vector_4096_preset_none": (
@@ -203,14 +298,17 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
 BASELINE = {
     "ours_gym": "mpe2_spread",
     "ours_gym_avf": "mpe2_spread",
-    "ours_parallel": "mpe2_spread",
-    "ours_parallel_avf": "mpe2_spread",
     "ours_vector_1024": "vmas_navigation_1024",
     "ours_vector_1024_avf": "vmas_navigation_1024",
     "ours_vector_4096": "vmas_navigation_4096",
     "ours_vector_4096_avf": "vmas_navigation_4096",
     "ours_vector_4096_preset": "vmas_navigation_4096",
     "ours_vector_4096_preset_none": "vmas_navigation_4096",
+    "ours_parallel": "ours_gym",
+    "ours_parallel_avf": "ours_gym_avf",
+    **{f"ours_sb3_{b}": f"ours_vector_{b}" for b in (1024, 4096)},
+    **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)},
+    **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
 
 
@@ -229,7 +327,7 @@ def _versions() -> dict[str, str]:
     from importlib.metadata import PackageNotFoundError, version
 
     out = {}
-    for pkg in ("formation_env", "mpe2", "vmas", "torch", "numpy", "gymnasium", "pettingzoo"):
+    for pkg in ("formation_env", "mpe2", "vmas", "torch", "numpy", "gymnasium", "pettingzoo", "stable_baselines3", "torchrl"):
         try:
             out[pkg] = version(pkg)
         except PackageNotFoundError:
@@ -254,7 +352,10 @@ def main() -> None:
     for _ in range(max(1, args.repeat)):
         for name in args.rows:
             cmd = [sys.executable, os.path.abspath(__file__), "--row", name, "--seconds", str(args.seconds)]
-            proc = subprocess.run(cmd, capture_output=True, text=True)
+            env = dict(os.environ)
+            if name.startswith("ours_world_"):
+                env["RAYON_NUM_THREADS"] = name.rsplit("_t", 1)[1]
+            proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
             if proc.returncode != 0:
                 r = {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}
             else:
@@ -280,7 +381,7 @@ def main() -> None:
         against = ROWS[BASELINE[name]][0] if name in BASELINE else ""
         print(
             f"| {label} | {r['env_steps_per_s']:,.0f} | {r['agent_steps_per_s']:,.0f} | "
-            f"{'' if ratio is None else f'{ratio:,.1f}×'} | {against} |"
+            f"{'' if ratio is None else f'{ratio:,.2f}×' if ratio < 10 else f'{ratio:,.1f}×'} | {against} |"
         )
     if args.json:
         with open(args.json, "w") as f:

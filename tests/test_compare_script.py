@@ -39,3 +39,37 @@ def test_a_missing_simulator_is_a_skip_not_a_failure() -> None:
     r = _run("--seconds", "0.1", "--rows", "mpe2_spread")
     assert r.returncode == 0, r.stderr
     assert "not installed" in r.stdout
+
+
+def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("torchrl")
+    rows = ["ours_vector_1024", "ours_sb3_1024", "ours_torchrl_step_1024", "ours_torchrl_collector_1024", "ours_world_10000_t1",
+            "ours_world_10000_t2"]
+    out = tmp_path / "r.json"
+    r = _run("--seconds", "0.3", "--rows", *rows, "--json", str(out))
+    assert r.returncode == 0, r.stderr
+    results = json.loads(out.read_text())["results"]
+    for name in rows:
+        assert results[name]["env_steps_per_s"] > 0, results[name]
+    assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
+    # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
+    lines = {line.split(" | ")[0].lstrip("| "): line for line in r.stdout.splitlines() if line.startswith("| ours")}
+    assert lines["ours FormationSB3VecEnv × 1024, random"].endswith("| ours VectorEnv × 1024, random |")
+    assert lines["ours one world of 10,000 robots (cooperative, AVF acting), 2 threads"].endswith(
+        "| ours one world of 10,000 robots (cooperative, AVF acting), 1 thread |")
+
+
+def test_train_throughput_runs_both_trainers(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("torchrl")
+    out = tmp_path / "t.json"
+    script = ROOT / "benchmarks" / "train_throughput.py"
+    r = subprocess.run([sys.executable, str(script), "--minutes", "0.02", "--configs", "sb3:cooperative:gains:8:2",
+                        "torchrl:cooperative:gains:8:1", "--json", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    results = json.loads(out.read_text())["results"]
+    assert [x["trainer"] for x in results] == ["sb3", "torchrl"]
+    for x in results:
+        assert x["sim_steps"] > 0 and x["steps_per_s"] > 0 and 0 < x["env_share"] <= 1, x
+    assert "| SB3 PPO, `FormationSB3VecEnv` | 8 | 2 | 1 |" in r.stdout

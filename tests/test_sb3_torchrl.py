@@ -92,3 +92,31 @@ def test_torchrl_reports_episode_metrics_where_episodes_end() -> None:
     quick = FormationTorchRLEnv(3, "u_trap", "residual", max_cycles=25, episode_metrics=False)
     check_env_specs(quick)
     assert "episode_metrics" not in quick.observation_spec.keys()
+
+
+def test_sb3_infos_need_autoreset_and_outputs_are_checked() -> None:
+    from gymnasium.vector import AutoresetMode
+
+    from formation_env.envs import FormationVectorEnv
+
+    v = FormationVectorEnv(2, "shape", "acceleration", autoreset_mode=AutoresetMode.DISABLED, copy=False)
+    v.reset(seed=0)
+    a = np.zeros(v.action_space.shape, np.float32)
+    with pytest.raises(ValueError, match="sb3_infos"):
+        v._step_native(a, sb3_infos=True)
+    b = v.batch
+    bufs = (v._obs, v._final_obs, v._reward, v._agent_reward, v._alive, v._terms, v._terminated, v._truncated, v._success, v._reset)
+    with pytest.raises(Exception, match="state"):
+        b.step(a, False, *bufs, state=np.zeros((2, 3), np.float32))
+    # The env is still usable, and the optional outputs equal the separate calls.
+    state = np.zeros((2, b.state_dim), np.float32)
+    episodes = np.zeros((2, len(fe._core.episode_keys())), np.float32)
+    assert b.step(a, False, *bufs, state=state, episodes=episodes) is None
+    assert np.array_equal(state, b.states()) and np.isnan(episodes).all()
+    lean = fe.FormationSB3VecEnv(2, "shape", "acceleration")
+    lean.reset()
+    lean.step(a)
+    with pytest.raises(ValueError):
+        lean.reward_terms[0, 0] = 1.0
+    with pytest.raises(TypeError, match="info_reward_terms"):
+        fe.FormationSB3VecEnv(2, "shape", info_reward_terms="yes")

@@ -29,7 +29,7 @@
 //! slots are zero with mask 0. A broken robot's row is all zeros. Entries are clamped to
 //! ±`OBS_LIMIT`.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -121,7 +121,7 @@ impl RowScratch {
 
 thread_local! {
     /// One per thread, not per task: a batch's tasks share buffers that stay in cache.
-    static OBSERVER: RefCell<Observer> = RefCell::default();
+    static OBSERVER: Cell<Option<Box<Observer>>> = const { Cell::new(None) };
     /// A pool thread's row scratch while it builds rows of a large world (no job nests in it).
     static ROWS: RefCell<RowScratch> = RefCell::default();
 }
@@ -219,9 +219,9 @@ impl Observer {
     /// are built by jobs on the pool, and a thread waiting on them may be handed another
     /// world's step, which then finds an empty observer (and grows it) instead of a borrowed one.
     pub fn with<R>(f: impl FnOnce(&mut Observer) -> R) -> R {
-        let mut o = OBSERVER.take();
+        let mut o = OBSERVER.take().unwrap_or_default();
         let r = f(&mut o);
-        OBSERVER.set(o);
+        OBSERVER.set(Some(o));
         r
     }
 
