@@ -114,6 +114,13 @@ def test_start_positions_inside_obstacles_or_on_each_other_are_errors() -> None:
     with pytest.raises(fe.ScenarioError, match=r"robots 0 and 1 start 0.50 m apart, closer than the collision distance"):
         fe.Scenario.from_toml(BASE.replace("[100.0, 0.0]]", "[0.5, 0.0]]"))
     assert fe.Scenario.from_toml(BASE.replace("[robots]", "[robots]\nallow_overlap = true"))
+    # A large swarm (checked through a grid): the first close pair in (i, j) order is named.
+    pos = [[10.0 * (k % 30), 10.0 * (k // 30)] for k in range(900)]
+    pos[651] = [pos[30][0] + 0.3, pos[30][1]]  # robots 30 and 651
+    pos[121] = [pos[120][0], pos[120][1] + 0.4]  # robots 120 and 121
+    big = BASE.replace("positions = [[0.0, 0.0], [100.0, 0.0]]", "positions = " + repr(pos)).replace("center = [100.0, 0.0]", "center = [900.0, 900.0]")
+    with pytest.raises(fe.ScenarioError, match=r"robots 30 and 651 start 0.30 m apart"):
+        fe.Scenario.from_toml(big)
 
 
 def test_missing_extras_name_the_extra() -> None:

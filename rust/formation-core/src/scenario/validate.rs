@@ -3,7 +3,8 @@
 
 use super::config::*;
 use crate::error::{CoreError, Result};
-use crate::math::vec2;
+use crate::math::{Vec2, vec2};
+use crate::world::grid::Grid;
 use crate::world::obstacle::{is_convex_ccw, signed_area};
 
 fn fmt_p(p: &P2) -> String {
@@ -398,19 +399,32 @@ fn start_clear(c: &ScenarioConfig) -> Result<()> {
             }
         }
     }
-    for i in 0..pos.len() {
-        for j in i + 1..pos.len() {
-            let d = (at(&pos[i]) - at(&pos[j])).norm();
-            if d < 2.0 * r {
-                return Err(CoreError::bad_value(
-                    format!("robots.positions[{j}]"),
-                    fmt_p(&pos[j]),
-                    format!(
-                        "robots {i} and {j} start {d:.2} m apart, closer than the collision distance 2 × robots.radius = {} m; move one, or set robots.allow_overlap = true",
-                        2.0 * r
-                    ),
-                ));
+    if !(r > 0.0) {
+        return Ok(()); // no distance is below a collision distance <= 0
+    }
+    // The first pair (i, then j, ascending) closer than 2r, found through a grid of
+    // cells 2r wide (a scenario of 100 000 robots checks in milliseconds, not minutes).
+    let p: Vec<Vec2> = pos.iter().map(at).collect();
+    let alive = vec![true; p.len()];
+    let mut grid = Grid::default();
+    grid.rebuild(&p, &alive, 2.0 * r);
+    for i in 0..p.len() {
+        let mut first: Option<usize> = None;
+        grid.visit(&p, &alive, i, 2.0 * r, |j, _| {
+            if j > i && (p[i] - p[j]).norm() < 2.0 * r && first.is_none_or(|k| j < k) {
+                first = Some(j);
             }
+        });
+        if let Some(j) = first {
+            let d = (p[i] - p[j]).norm();
+            return Err(CoreError::bad_value(
+                format!("robots.positions[{j}]"),
+                fmt_p(&pos[j]),
+                format!(
+                    "robots {i} and {j} start {d:.2} m apart, closer than the collision distance 2 × robots.radius = {} m; move one, or set robots.allow_overlap = true",
+                    2.0 * r
+                ),
+            ));
         }
     }
     Ok(())
