@@ -342,10 +342,18 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=1, help="passes over all rows, round-robin; each row keeps its best pass "
                     "(on a shared machine other jobs only ever slow a pass down)")
     ap.add_argument("--json", help="also write the results here")
+    ap.add_argument("--from-json", help="print the table of a run saved with --json (runs nothing)")
     ap.add_argument("--row", help=argparse.SUPPRESS)  # internal: run one row, print JSON
     args = ap.parse_args()
     if args.row:
         print(json.dumps(run_row(args.row, args.seconds)))
+        return
+    if args.from_json:
+        with open(args.from_json) as f:
+            saved = json.load(f)
+        args.seconds, args.repeat = saved["seconds"], saved["repeat"]
+        args.rows = [r for r in ROWS if r in saved["results"]]
+        print_table(args, saved["results"], saved["versions"])
         return
 
     results: dict[str, dict[str, Any]] = {}
@@ -365,8 +373,16 @@ def main() -> None:
                 results[name] = r
             print(f"  {name}: {r.get('env_steps_per_s', r.get('skipped') or r.get('failed'))}", file=sys.stderr)
 
+    print_table(args, results, _versions())
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"seconds": args.seconds, "repeat": args.repeat, "versions": _versions(), "results": results}, f, indent=1)
+
+
+def print_table(args: argparse.Namespace, results: dict[str, dict[str, Any]], versions: dict[str, str]) -> None:
+    """The markdown table of a run, each of our rows with its ratio to its comparison row."""
     passes = f", best of {args.repeat} passes" if args.repeat > 1 else ""
-    print(f"{os.cpu_count()} CPUs; {args.seconds:g} s per row{passes}; versions {_versions()}")
+    print(f"{os.cpu_count()} CPUs; {args.seconds:g} s per row{passes}; versions {versions}")
     print()
     print("| row | env-steps/s | agent-steps/s | ratio | against |")
     print("|---|---:|---:|---:|---|")
@@ -383,9 +399,6 @@ def main() -> None:
             f"| {label} | {r['env_steps_per_s']:,.0f} | {r['agent_steps_per_s']:,.0f} | "
             f"{'' if ratio is None else f'{ratio:,.2f}×' if ratio < 10 else f'{ratio:,.1f}×'} | {against} |"
         )
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"seconds": args.seconds, "repeat": args.repeat, "versions": _versions(), "results": results}, f, indent=1)
 
 
 if __name__ == "__main__":

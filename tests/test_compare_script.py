@@ -73,3 +73,13 @@ def test_train_throughput_runs_both_trainers(tmp_path: Path) -> None:
     for x in results:
         assert x["sim_steps"] > 0 and x["steps_per_s"] > 0 and 0 < x["env_share"] <= 1, x
     assert "| SB3 PPO, `FormationSB3VecEnv` | 8 | 2 | 1 |" in r.stdout
+
+
+def test_the_performance_page_shows_the_saved_run() -> None:
+    """docs/performance.md's side-by-side table is the committed run, rendered by the script."""
+    r = _run("--from-json", str(ROOT / "benchmarks" / "results" / "compare.json"))
+    assert r.returncode == 0, r.stderr
+    table = [line for line in r.stdout.splitlines() if line.startswith("|")]
+    page = (ROOT / "docs" / "performance.md").read_text()
+    shown = page.split("<!-- compare: benchmarks/results/compare.json -->\n")[1].split("\n<!-- /compare -->")[0]
+    assert shown.splitlines() == table
