@@ -235,12 +235,15 @@ impl Observer {
         self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
         let inputs = Inputs { cfg, world, diag, u_avf, time_frac, grid: &self.grid };
         if n >= PARALLEL_MIN_ROBOTS && rayon::current_num_threads() > 1 {
+            let mode = crate::world::grid::query_mode();
             out.par_chunks_mut(ROWS_PER_JOB * d).enumerate().for_each(|(c, rows)| {
-                ROWS.with_borrow_mut(|s| {
-                    s.fit(n, m);
-                    for (k, row) in rows.chunks_mut(d).enumerate() {
-                        s.observe_robot(&inputs, c * ROWS_PER_JOB + k, row);
-                    }
+                crate::world::lists::with_mode(mode, || {
+                    ROWS.with_borrow_mut(|s| {
+                        s.fit(n, m);
+                        for (k, row) in rows.chunks_mut(d).enumerate() {
+                            s.observe_robot(&inputs, c * ROWS_PER_JOB + k, row);
+                        }
+                    })
                 })
             });
         } else {

@@ -4,6 +4,7 @@
 //! tracking (4.26)–(4.27) with the size-scaled gain (4.28). Below r_α1 the links break
 //! and the robots pass as free robots, re-linking once the repulsion fades.
 
+use crate::world::lists::per_robot;
 use serde::{Deserialize, Serialize};
 
 use super::gains::RobotGains;
@@ -144,19 +145,16 @@ impl Law for AdaptiveLaw {
         let a = self.sense(world, gains, diag);
         let target = world.first_present_target().map(|k| (world.est_target_pos[k], world.est_target_vel[k], world.targets[k].acc));
         let (p, v) = (&world.est_pos, &world.est_vel);
-        for i in 0..world.n_robots() {
-            if !world.alive[i] {
-                u[i] = Vec2::zeros();
-                continue;
-            }
+        let this = &*self;
+        per_robot(&world.alive, u, |i| {
             let g = &gains[i];
             let ai = adapt(a.r_alpha_k, &g.params());
             let mut ui = Vec2::zeros();
             // (4.15)–(4.17): repulsion and damping of every obstacle within r_β.
             let goal = target.map(|(pt, _, _)| pt - p[i]);
-            repel_obstacles(world, p[i], v[i], g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear, g.obstacle_damping, self.pass_gaps, goal, &mut ui);
+            repel_obstacles(world, p[i], v[i], g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear, g.obstacle_damping, this.pass_gaps, goal, &mut ui);
             // (4.19)–(4.21): adaptive links to the neighbours within r_α.
-            for &j in self.hood.of(i) {
+            for &j in this.hood.of(i) {
                 let j = j as usize;
                 let d = (p[i] - p[j]).norm();
                 ui += damped(adaptive_link(d, away_from(p[i], p[j], i, j), &ai, &g.params()), v[i], v[j], g.link_damping);
@@ -165,8 +163,8 @@ impl Law for AdaptiveLaw {
             if let Some((pt, vt, at)) = target {
                 ui += track(capped_linear_unit(p[i], pt, ai.k_target, g.r_tau), v[i], vt, at, g.target_damping);
             }
-            u[i] = ui;
-        }
+            ui
+        });
     }
 
     fn update(&mut self, world: &World, gains: RobotGains<'_, AdaptiveGains>, diag: &mut Diagnostics) {

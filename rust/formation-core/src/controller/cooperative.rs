@@ -4,6 +4,7 @@
 //! reduced while the robot itself sees an obstacle (4.31)–(4.32). Each robot's obstacle
 //! terms are those of chapter 2 (`avoid_obstacles`), including its trap escape.
 
+use crate::world::lists::per_robot;
 use serde::{Deserialize, Serialize};
 
 use super::adaptive::track_centroid;
@@ -223,19 +224,16 @@ impl Law for CooperativeLaw {
         self.links(world, &first_alive(&world.alive, gains));
         let present = world.first_present_target().is_some();
         let (p, v) = (&world.est_pos, &world.est_vel);
-        for i in 0..world.n_robots() {
-            if !world.alive[i] {
-                u[i] = Vec2::zeros();
-                continue;
-            }
+        let this = &*self;
+        per_robot(&world.alive, u, |i| {
             let g = &gains[i];
             let mut ui = shared;
             // `rules.shield_own_obstacle`: the other robots' obstacle terms never push robot i
             // towards an obstacle it senses itself: in a concave corner one robot's turn
             // along one wall points into the other wall, and with the (2.27) fallback a turn
             // is at least as strong as the repulsion, so the sum drove robots through walls.
-            let mut others = shared - self.own[i];
-            if self.options.rules.shield_own_obstacle {
+            let mut others = shared - this.own[i];
+            if this.options.rules.shield_own_obstacle {
                 for o in world.obstacles_near(p[i], g.r_beta) {
                     let c = world.contact(o, p[i]);
                     let into = others.dot(&c.normal);
@@ -245,19 +243,19 @@ impl Law for CooperativeLaw {
                     }
                 }
             }
-            if self.options.rules.give_way {
-                give_way_to_robots(&mut others, &mut ui, i, self.hood.of(i), p, v, g.r_alpha0 * CLOSE_FRACTION);
+            if this.options.rules.give_way {
+                give_way_to_robots(&mut others, &mut ui, i, this.hood.of(i), p, v, g.r_alpha0 * CLOSE_FRACTION);
             }
-            for &j in self.hood.of(i) {
+            for &j in this.hood.of(i) {
                 let j = j as usize;
                 let d = (p[i] - p[j]).norm();
                 ui += damped(link(d, away_from(p[i], p[j], i, j), g.r_alpha0, g.r_alpha, g.link_repulsion, g.link_attraction), v[i], v[j], g.link_damping);
             }
             if present {
-                ui += track(self.goal[i], v[i], tv.vel, tv.acc, g.target_damping);
+                ui += track(this.goal[i], v[i], tv.vel, tv.acc, g.target_damping);
             }
-            u[i] = ui;
-        }
+            ui
+        });
     }
 
     fn update(&mut self, world: &World, gains: RobotGains<'_, CooperativeGains>, diag: &mut Diagnostics) {

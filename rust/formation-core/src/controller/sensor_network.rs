@@ -5,6 +5,7 @@
 //! links (4.7) within r_α, obstacle repulsion, the leader pull for free sensors and
 //! the capped-linear pull of the sensor's own target (5.15)–(5.16).
 
+use crate::world::lists::per_robot;
 use serde::{Deserialize, Serialize};
 
 use super::gains::RobotGains;
@@ -124,22 +125,19 @@ impl Law for SensorNetworkLaw {
     fn control(&mut self, world: &World, gains: RobotGains<'_, SensorNetworkGains>, _diag: &mut Diagnostics, u: &mut [Vec2]) {
         let (p, v) = (&world.est_pos, &world.est_vel);
         let group = &self.groups.group;
-        for i in 0..world.n_robots() {
-            if !world.alive[i] {
-                u[i] = Vec2::zeros();
-                continue;
-            }
+        let this = &*self;
+        per_robot(&world.alive, u, |i| {
             let g = &gains[i];
             let gi = group[i];
             let mut ui = Vec2::zeros();
             // Links (4.7) with every neighbour in r_α, as (5.2) and (5.17) print;
             // `rules.separate_groups`: other groups' sensors only repel (a link across
             // groups holds split groups together).
-            for &j in self.hood.of(i) {
+            for &j in this.hood.of(i) {
                 let j = j as usize;
                 let d = (p[i] - p[j]).norm();
                 let away = away_from(p[i], p[j], i, j);
-                ui += if !self.separate_groups || (group[j] == gi && gi >= 0) {
+                ui += if !this.separate_groups || (group[j] == gi && gi >= 0) {
                     damped(link(d, away, g.r_alpha0, g.r_alpha(), g.link_repulsion, g.link_attraction), v[i], v[j], g.link_damping)
                 } else {
                     link_repulsion(d, away, g.r_alpha0, g.link_repulsion, g.link_attraction)
@@ -147,12 +145,12 @@ impl Law for SensorNetworkLaw {
             }
             // Obstacle repulsion with damping (5.17); `rules.pass_gaps` at a gap's mouth.
             let goal = (gi >= 0 && world.targets[gi as usize].present).then(|| world.est_target_pos[gi as usize] - p[i]);
-            repel_obstacles(world, p[i], v[i], g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear, g.obstacle_damping, self.pass_gaps, goal, &mut ui);
-            if gi >= 0 && self.groups.present[gi as usize] && world.targets[gi as usize].present {
+            repel_obstacles(world, p[i], v[i], g.r_beta, g.obstacle_repulsion, g.obstacle_repulsion_linear, g.obstacle_damping, this.pass_gaps, goal, &mut ui);
+            if gi >= 0 && this.groups.present[gi as usize] && world.targets[gi as usize].present {
                 let k = gi as usize;
                 // (5.11): free sensors are pulled towards their virtual leader.
-                let l = self.groups.leader[k];
-                if !self.member[i] && l >= 0 && l as usize != i {
+                let l = this.groups.leader[k];
+                if !this.member[i] && l >= 0 && l as usize != i {
                     let l = l as usize;
                     ui -= unit_from(p[i], p[l]) * g.leader_attraction + (v[i] - v[l]) * g.leader_damping;
                 }
@@ -160,8 +158,8 @@ impl Law for SensorNetworkLaw {
                 let (pt, vt, at) = (world.est_target_pos[k], world.est_target_vel[k], world.targets[k].acc);
                 ui += track(capped_linear_unit(p[i], pt, g.target_attraction, g.r_tau), v[i], vt, at, g.target_damping);
             }
-            u[i] = ui;
-        }
+            ui
+        });
     }
 
     fn update(&mut self, world: &World, gains: RobotGains<'_, SensorNetworkGains>, diag: &mut Diagnostics) {

@@ -1,7 +1,11 @@
-//! Per-robot index lists of a large world (neighbour sets) built on every core and
-//! joined in robot order: the same lists as one thread builds, in the same order.
+//! Per-robot work of a large world on every core: index lists (neighbour sets) built
+//! in jobs and joined in robot order, and per-robot control laws. Each robot's result
+//! reads only the shared state, so it is the same bits on any number of threads.
 
 use rayon::prelude::*;
+
+use super::grid::{query_mode, set_query_mode};
+use crate::math::Vec2;
 
 /// A world of at least this many robots builds its lists in parallel.
 const PARALLEL_MIN_ROBOTS: usize = 2048;
@@ -35,13 +39,16 @@ impl ParLists {
         if self.parts.len() < jobs {
             self.parts.resize_with(jobs, Part::default);
         }
+        let mode = query_mode();
         self.parts[..jobs].par_iter_mut().enumerate().for_each(|(c, part)| {
-            part.items.clear();
-            part.ends.clear();
-            for i in c * ROBOTS_PER_JOB..((c + 1) * ROBOTS_PER_JOB).min(n) {
-                list(i, &mut part.scratch, &mut part.items);
-                part.ends.push(part.items.len() as u32);
-            }
+            with_mode(mode, || {
+                part.items.clear();
+                part.ends.clear();
+                for i in c * ROBOTS_PER_JOB..((c + 1) * ROBOTS_PER_JOB).min(n) {
+                    list(i, &mut part.scratch, &mut part.items);
+                    part.ends.push(part.items.len() as u32);
+                }
+            })
         });
         for (c, part) in self.parts[..jobs].iter().enumerate() {
             let mut a = 0;
@@ -51,4 +58,26 @@ impl ParLists {
             }
         }
     }
+}
+
+/// `u[i] = law(i)` for every alive robot and zero for the others, in parallel jobs for a
+/// large world.
+pub fn per_robot(alive: &[bool], u: &mut [Vec2], law: impl Fn(usize) -> Vec2 + Sync) {
+    let one = |i: usize| if alive[i] { law(i) } else { Vec2::zeros() };
+    if ParLists::worth(u.len()) {
+        let mode = query_mode();
+        u.par_chunks_mut(ROBOTS_PER_JOB)
+            .enumerate()
+            .for_each(|(c, us)| with_mode(mode, || us.iter_mut().enumerate().for_each(|(k, x)| *x = one(c * ROBOTS_PER_JOB + k))));
+    } else {
+        u.iter_mut().enumerate().for_each(|(i, x)| *x = one(i));
+    }
+}
+
+/// Runs `f` under the calling thread's query mode (a pool thread has its own).
+pub fn with_mode<R>(mode: super::grid::QueryMode, f: impl FnOnce() -> R) -> R {
+    let prev = set_query_mode(mode);
+    let r = f();
+    set_query_mode(prev);
+    r
 }
