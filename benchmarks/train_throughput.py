@@ -83,10 +83,16 @@ def main() -> None:
     ap.add_argument("--minutes", type=float, default=0.5, help="training wall time per configuration")
     ap.add_argument("--configs", nargs="*", default=CONFIGS, metavar="CONFIG")
     ap.add_argument("--json", help="also write the results here")
+    ap.add_argument("--from-json", help="print the table of a run saved with --json (runs nothing)")
     ap.add_argument("--one", help=argparse.SUPPRESS)  # internal: run one configuration, print JSON
     args = ap.parse_args()
     if args.one:
         print(json.dumps(run_one(args.one, args.minutes)))
+        return
+    if args.from_json:
+        with open(args.from_json) as f:
+            saved = json.load(f)
+        print_table(saved["minutes"], saved["results"])
         return
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     results = []
@@ -97,7 +103,15 @@ def main() -> None:
             raise SystemExit(f"{config} failed:\n{proc.stderr[-3000:]}")
         results.append(json.loads(proc.stdout.strip().splitlines()[-1]))
         print(f"  {config}: {results[-1]['steps_per_s']:,.0f} steps/s", file=sys.stderr)
-    print(f"{os.cpu_count()} CPUs; {args.minutes:g} min of training per row")
+    print_table(args.minutes, results)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"minutes": args.minutes, "results": results}, f, indent=1)
+
+
+def print_table(minutes: float, results: list[dict[str, Any]]) -> None:
+    """The markdown table of a run."""
+    print(f"{os.cpu_count()} CPUs; {minutes:g} min of training per row")
     print()
     print("| trainer | worlds | action repeat | torch threads | simulator steps/s | decisions/s | time in the env |")
     print("|---|---:|---:|---:|---:|---:|---:|")
@@ -105,9 +119,6 @@ def main() -> None:
     for r in results:
         print(f"| {names[r['trainer']]} | {r['envs']} | {r['action_repeat']} | {r['torch_threads']} | {r['steps_per_s']:,.0f} | "
               f"{r['decisions_per_s']:,.0f} | {100 * r['env_share']:.0f} % |")
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"minutes": args.minutes, "results": results}, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -75,11 +75,20 @@ def test_train_throughput_runs_both_trainers(tmp_path: Path) -> None:
     assert "| SB3 PPO, `FormationSB3VecEnv` | 8 | 2 | 1 |" in r.stdout
 
 
-def test_the_performance_page_shows_the_saved_run() -> None:
-    """docs/performance.md's side-by-side table is the committed run, rendered by the script."""
-    r = _run("--from-json", str(ROOT / "benchmarks" / "results" / "compare.json"))
+def _shown(page: str, marker: str) -> list[str]:
+    return page.split(f"<!-- {marker} -->\n")[1].split("\n<!-- /")[0].splitlines()
+
+
+def test_the_performance_page_shows_the_saved_runs() -> None:
+    """docs/performance.md's tables are the committed runs, rendered by their scripts."""
+    page = (ROOT / "docs" / "performance.md").read_text()
+    for saved in ("compare.json", "compare_large_worlds.json"):
+        r = _run("--from-json", str(ROOT / "benchmarks" / "results" / saved))
+        assert r.returncode == 0, r.stderr
+        assert _shown(page, f"compare: benchmarks/results/{saved}") == [line for line in r.stdout.splitlines() if line.startswith("|")]
+    script = ROOT / "benchmarks" / "train_throughput.py"
+    r = subprocess.run([sys.executable, str(script), "--from-json", str(ROOT / "benchmarks" / "results" / "train_throughput.json")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert r.returncode == 0, r.stderr
     table = [line for line in r.stdout.splitlines() if line.startswith("|")]
-    page = (ROOT / "docs" / "performance.md").read_text()
-    shown = page.split("<!-- compare: benchmarks/results/compare.json -->\n")[1].split("\n<!-- /compare -->")[0]
-    assert shown.splitlines() == table
+    assert _shown(page, "train: benchmarks/results/train_throughput.json") == table

@@ -4,7 +4,7 @@
 dones; infos with ``is_success``, ``TimeLimit.truncated`` and, where an episode ends,
 ``terminal_observation`` and ``episode_metrics``). The per-step reward terms are in
 ``reward_terms`` (B, 5), and in the infos too with ``info_reward_terms=True`` (then the
-infos equal the ``DummyVecEnv``'s, at some 20 % of the step's time for 4096 envs)."""
+infos equal the ``DummyVecEnv``'s)."""
 
 from __future__ import annotations
 
@@ -85,10 +85,8 @@ class FormationSB3VecEnv(VecEnv):
         assert self._actions is not None, "step_async() must come before step_wait()"
         # One native call: the step, and the info dicts built natively.
         infos = v._step_native(np.asarray(self._actions, dtype=np.float32), sb3_infos=True, info_terms=self._info_terms)
-        dones = v._terminated | v._truncated
-        for i in np.flatnonzero(dones):
-            self.reset_infos[i] = {}
-        return v._flat, v._reward.astype(np.float32), dones, infos
+        # `reset_infos` stay the empty dicts of `reset()`: an autoreset has no info of its own.
+        return v._flat, v._reward.astype(np.float32), v._terminated | v._truncated, infos
 
     def close(self) -> None:
         """Closes the underlying vector env."""

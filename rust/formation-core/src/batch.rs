@@ -388,7 +388,7 @@ mod tests {
         let mut batch = Batch::new(cfg.clone(), b).unwrap();
         let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
         let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
-        assert!(n >= crate::observe::PARALLEL_MIN_ROBOTS);
+        assert!(n >= crate::world::lists::PARALLEL_MIN_ROBOTS);
         let mut bufs = BatchBuffers::new(&batch);
         two.install(|| batch.reset(Some(&[Some(5), Some(6)]), None, &mut bufs.obs)).unwrap();
         let mut want = vec![0.0f32; n * d];

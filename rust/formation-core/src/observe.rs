@@ -38,6 +38,7 @@ use crate::controller::{Diagnostics, Role};
 use crate::math::Vec2;
 use crate::world::World;
 use crate::world::grid::Grid;
+use crate::world::lists::{ParLists, ROBOTS_PER_JOB};
 
 /// Every entry is clamped to ±this, so the observation space is a finite box.
 pub const OBS_LIMIT: f32 = 1000.0;
@@ -125,12 +126,6 @@ thread_local! {
     /// A pool thread's row scratch while it builds rows of a large world (no job nests in it).
     static ROWS: RefCell<RowScratch> = RefCell::default();
 }
-
-/// A world of at least this many robots builds its rows on every core: at 10 000 robots
-/// they are some 70 % of a learning step.
-pub(crate) const PARALLEL_MIN_ROBOTS: usize = 2048;
-/// Rows per parallel job.
-const ROWS_PER_JOB: usize = 256;
 
 /// The read-only inputs of every row.
 struct Inputs<'a> {
@@ -234,14 +229,14 @@ impl Observer {
         debug_assert_eq!(out.len(), n * d);
         self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
         let inputs = Inputs { cfg, world, diag, u_avf, time_frac, grid: &self.grid };
-        if n >= PARALLEL_MIN_ROBOTS && rayon::current_num_threads() > 1 {
+        if ParLists::worth(n) {
             let mode = crate::world::grid::query_mode();
-            out.par_chunks_mut(ROWS_PER_JOB * d).enumerate().for_each(|(c, rows)| {
+            out.par_chunks_mut(ROBOTS_PER_JOB * d).enumerate().for_each(|(c, rows)| {
                 crate::world::lists::with_mode(mode, || {
                     ROWS.with_borrow_mut(|s| {
                         s.fit(n, m);
                         for (k, row) in rows.chunks_mut(d).enumerate() {
-                            s.observe_robot(&inputs, c * ROWS_PER_JOB + k, row);
+                            s.observe_robot(&inputs, c * ROBOTS_PER_JOB + k, row);
                         }
                     })
                 })

@@ -403,7 +403,7 @@ fn start_clear(c: &ScenarioConfig) -> Result<()> {
         return Ok(()); // no distance is below a collision distance <= 0
     }
     // The first pair (i, then j, ascending) closer than 2r, found through a grid of
-    // cells 2r wide (a scenario of 100 000 robots checks in milliseconds, not minutes).
+    // cells 2r wide: linear in N where all pairs were quadratic.
     let p: Vec<Vec2> = pos.iter().map(at).collect();
     let alive = vec![true; p.len()];
     let mut grid = Grid::default();

@@ -7,10 +7,11 @@ use rayon::prelude::*;
 use super::grid::{query_mode, set_query_mode};
 use crate::math::Vec2;
 
-/// A world of at least this many robots builds its lists in parallel.
-const PARALLEL_MIN_ROBOTS: usize = 2048;
+/// A world of at least this many robots does its per-robot work in parallel (its lists,
+/// laws and observation rows): at 10 000 robots the rows are some 70 % of a learning step.
+pub(crate) const PARALLEL_MIN_ROBOTS: usize = 2048;
 /// Robots per parallel job.
-const ROBOTS_PER_JOB: usize = 256;
+pub(crate) const ROBOTS_PER_JOB: usize = 256;
 
 /// One job's output and scratch, kept between calls (grown only).
 #[derive(Clone, Debug, Default)]
@@ -27,7 +28,7 @@ pub struct ParLists {
 }
 
 impl ParLists {
-    /// Whether `n` robots' lists are built in parallel (else the caller builds them).
+    /// Whether `n` robots' per-robot work runs in parallel (else the caller does it in order).
     pub fn worth(n: usize) -> bool {
         n >= PARALLEL_MIN_ROBOTS && rayon::current_num_threads() > 1
     }
