@@ -267,7 +267,9 @@ class Batch:
         reset: _B1,
         *,
         state: _F32 | None = None,
+        final_state: _F32 | None = None,
         episodes: _F32 | None = None,
+        agent_done: tuple[_B1, _B1, _B1, _B1] | None = None,
         sb3_infos: bool = False,
         info_terms: bool = True,
     ) -> list[dict[str, Any]] | None: ...

@@ -1,7 +1,8 @@
 """The rough edges a new user hit, each held by a test: descriptions in `list`, gain names
 checked at load time, overrides of any Python value, override errors, typed lazy exports,
 argument messages, `run --check`, a base install's render modes, start positions inside
-obstacles, missing extras, the RLlib extra, evaluation progress, env specs as JSON."""
+obstacles, missing extras, the RLlib extra, evaluation progress, env specs as JSON, actions in
+Fortran order."""
 
 from __future__ import annotations
 
@@ -183,3 +184,19 @@ def test_frames_show_the_task_the_time_and_a_scale_bar() -> None:
         blank.step(np.zeros(blank.action_space.shape, np.float32))
     later = blank.render()
     assert not np.array_equal(later[:20, :200], frame[:20, :200]), "the time in the label moves on"
+
+
+def test_actions_in_fortran_order_are_read_in_their_logical_order() -> None:
+    """A transposed or Fortran-ordered action array is contiguous in memory but not in C
+    order: the native step reads it by index, the same as its C-ordered copy."""
+    from formation_env.envs.vector_env import FormationVectorEnv
+
+    a, b = FormationVectorEnv(3, "shape"), FormationVectorEnv(3, "shape")
+    a.reset(seed=0)
+    b.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        act = rng.uniform(-1, 1, a.action_space.shape).astype(np.float32)
+        f = np.asfortranarray(act)
+        assert f.flags.f_contiguous and not f.flags.c_contiguous
+        assert np.array_equal(a.step(act)[0], b.step(f)[0])

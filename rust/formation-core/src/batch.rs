@@ -32,6 +32,9 @@ pub struct BatchOut<'a> {
     pub reset: &'a mut [bool],
     /// B × S global states after the step (after any autoreset), when given.
     pub state: Option<&'a mut [f32]>,
+    /// B × S: the states of the tasks reset in the step, before their reset (the
+    /// episode's last, as `final_obs`), when given; written only where `reset`.
+    pub final_state: Option<&'a mut [f32]>,
 }
 
 /// Owned output buffers sized for a batch, for Rust callers (the Python bindings write
@@ -49,6 +52,7 @@ pub struct BatchBuffers {
     pub success: Vec<bool>,
     pub reset: Vec<bool>,
     pub state: Vec<f32>,
+    pub final_state: Vec<f32>,
 }
 
 impl BatchBuffers {
@@ -66,6 +70,7 @@ impl BatchBuffers {
             success: vec![false; b],
             reset: vec![false; b],
             state: vec![0.0; b * batch.task0().state_dim()],
+            final_state: vec![0.0; b * batch.task0().state_dim()],
         }
     }
 
@@ -83,6 +88,7 @@ impl BatchBuffers {
             success: &mut self.success,
             reset: &mut self.reset,
             state: Some(&mut self.state),
+            final_state: Some(&mut self.final_state),
         }
     }
 }
@@ -90,8 +96,9 @@ impl BatchBuffers {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Batch {
     pub tasks: Vec<Task>,
-    /// One value per task standing in for the state rows when a step is not asked for
-    /// them, so that the parallel split has the same shape either way (never read).
+    /// Two values per task standing in for the state and final-state rows when a step is
+    /// not asked for them, so that the parallel split has the same shape either way
+    /// (never read).
     #[serde(skip)]
     no_state: Vec<f32>,
 }
@@ -113,7 +120,7 @@ impl Batch {
             return Err(CoreError::bad_value("num_envs", 0, "must be >= 1"));
         }
         let first = Task::new(cfg)?;
-        Ok(Self { tasks: vec![first; size], no_state: vec![0.0; size] })
+        Ok(Self { tasks: vec![first; size], no_state: vec![0.0; 2 * size] })
     }
 
     pub fn len(&self) -> usize {
@@ -198,22 +205,20 @@ impl Batch {
         let n = self.task0().n_robots();
         let od = n * self.task0().obs_dim();
         let sd = self.task0().state_dim();
-        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state } = out;
-        if self.no_state.len() != b {
-            self.no_state.resize(b, 0.0); // once, after a restore
+        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state } = out;
+        if self.no_state.len() != 2 * b {
+            self.no_state.resize(2 * b, 0.0); // once, after a restore
         }
         // Without state rows each task gets one unread stand-in value.
-        let (want_state, state, sw) = match state {
-            Some(s) if s.len() == b * sd => (true, s, sd),
-            Some(s) => return Err(CoreError::action("state", format!("expected {} values ({b} envs × {sd}), got {}", b * sd, s.len()))),
-            None => (false, &mut self.no_state[..], 1),
-        };
+        let (no_state, no_final) = self.no_state.split_at_mut(b);
+        let (want_state, state, sw) = state_rows("state", state, no_state, b, sd)?;
+        let (want_final, final_state, fw) = state_rows("final_state", final_state, no_final, b, sd)?;
         // Runs of tasks stepped in order on one thread, so that each can prefetch the
         // next one's state (scattered over the heap; the cache misses of a large batch).
         let run = if parallel { (b / (RUNS_PER_THREAD * rayon::current_num_threads())).clamp(1, MAX_RUN) } else { b };
         // Run c: its tasks, their actions and their rows of the buffers.
         let step_run = |c: usize, ts: &mut [Task], act: &[f32], out: BatchOut<'_>| -> Result<()> {
-            let mut state = out.state;
+            let (mut state, mut final_state) = (out.state, out.final_state);
             for k in 0..ts.len() {
                 if let Some(next) = ts.get(k + 1) {
                     next.prefetch();
@@ -229,6 +234,9 @@ impl Batch {
                 out.reset[k] = autoreset && (r.terminated || r.truncated);
                 if out.reset[k] {
                     t.observe(&mut out.final_obs[row(od)]);
+                    if let Some(s) = final_state.as_deref_mut() {
+                        t.state(&mut s[row(sd)]);
+                    }
                     t.reset().map_err(|e| with_env(e, i))?;
                 }
                 t.observe(&mut out.obs[row(od)]);
@@ -239,8 +247,8 @@ impl Batch {
             Ok(())
         };
         if !parallel {
-            let out =
-                BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state: want_state.then_some(state) };
+            let (state, final_state) = (want_state.then_some(state), want_final.then_some(final_state));
+            let out = BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state };
             return step_run(0, &mut self.tasks, actions, out);
         }
         self.tasks
@@ -257,11 +265,19 @@ impl Batch {
             .zip(success.par_chunks_mut(run))
             .zip(reset.par_chunks_mut(run))
             .zip(state.par_chunks_mut(run * sw))
+            .zip(final_state.par_chunks_mut(run * fw))
             .enumerate()
             .try_for_each(
-                |(c, ((((((((((((ts, act), obs), final_obs), agent_reward), alive), terms), reward), terminated), truncated), success), reset), state))| {
-                    let state = want_state.then_some(state);
-                    step_run(c, ts, act, BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state })
+                |(
+                    c,
+                    (
+                        ((((((((((((ts, act), obs), final_obs), agent_reward), alive), terms), reward), terminated), truncated), success), reset), state),
+                        final_state,
+                    ),
+                )| {
+                    let (state, final_state) = (want_state.then_some(state), want_final.then_some(final_state));
+                    let out = BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state };
+                    step_run(c, ts, act, out)
                 },
             )
     }
@@ -274,6 +290,16 @@ impl Batch {
         } else {
             self.tasks.iter().zip(out.chunks_mut(sd)).for_each(|(t, o)| t.state(o));
         }
+    }
+}
+
+/// A step's rows of S-value states: the caller's buffer (checked for B × S values) or,
+/// when not asked for, one unread stand-in value per task. Returns (given, rows, width).
+fn state_rows<'a>(name: &str, given: Option<&'a mut [f32]>, stand_in: &'a mut [f32], b: usize, sd: usize) -> Result<(bool, &'a mut [f32], usize)> {
+    match given {
+        Some(s) if s.len() == b * sd => Ok((true, s, sd)),
+        Some(s) => Err(CoreError::action(name, format!("expected {} values ({b} envs × {sd}), got {}", b * sd, s.len()))),
+        None => Ok((false, stand_in, 1)),
     }
 }
 
@@ -329,8 +355,7 @@ mod tests {
     }
 
     /// A batch (metrics off) follows the same trajectories as single tasks (metrics on), global
-    /// states included,
-    /// across autoresets of a randomized family: on two threads 37 tasks of 9 robots step
+    /// states and the final observations and states of reset tasks included, across autoresets of a randomized family: on two threads 37 tasks of 9 robots step
     /// in runs of 4 (the last one short), each prefetching the next; 6 tasks of 5 robots
     /// step on the calling thread.
     #[test]
@@ -362,7 +387,13 @@ mod tests {
                 for (i, t) in singles.iter_mut().enumerate() {
                     let r = t.step(&act[i * a..(i + 1) * a]).unwrap();
                     assert_eq!(r.reward.to_bits(), rw[i].to_bits(), "step {step} env {i}");
+                    assert_eq!(rs[i], r.terminated || r.truncated, "reset flag, step {step} env {i}");
                     if r.terminated || r.truncated {
+                        // The episode's last observation and state, before the reset.
+                        t.observe(&mut one);
+                        assert_eq!(one, bufs.final_obs[i * n * d..(i + 1) * n * d], "final obs, step {step} env {i}");
+                        t.state(&mut st);
+                        assert_eq!(st, bufs.final_state[i * sd..(i + 1) * sd], "final state, step {step} env {i}");
                         t.reset().unwrap();
                     }
                     t.observe(&mut one);

@@ -2,7 +2,7 @@
 //! of `FormationVectorEnv`, the SB3 adapter and the batched PettingZoo env). Outputs go
 //! into numpy buffers the caller allocates once.
 
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
@@ -31,6 +31,10 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
     a: &'a mut numpy::PyReadwriteArray<'_, T, D>,
     len: usize,
 ) -> PyResult<&'a mut [T]> {
+    // `as_slice_mut` also takes Fortran order, which would be written in the wrong order.
+    if !a.is_c_contiguous() {
+        return Err(to_py(CoreError::action(name, "must be a C-contiguous array")));
+    }
     let s = a.as_slice_mut().map_err(|_| to_py(CoreError::action(name, "must be a C-contiguous array")))?;
     if s.len() != len {
         return Err(to_py(CoreError::action(name, format!("expected {len} elements, got {}", s.len()))));
@@ -71,11 +75,14 @@ impl PyBatch {
     /// Steps all envs with `actions` (B, *action_shape) and writes the results into the
     /// given buffers; with `autoreset`, finished envs restart in the same call. Optional
     /// outputs of the same call: `state` (B, S) the global states after the step,
+    /// `final_state` (B, S) the last states of the envs reset in it (as `final_obs`),
     /// `episodes` (B, K) the statistics of the episodes that ended in this step (NaN rows
-    /// for the others; K as `episode_keys()`), and with `sb3_infos` the list of
-    /// stable-baselines3 info dicts (returned; else None), the reward terms in them with
-    /// `info_terms`.
-    #[pyo3(signature = (actions, autoreset, obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, *, state = None, episodes = None, sb3_infos = false, info_terms = true))]
+    /// for the others; K as `episode_keys()`), `agent_done` the per-robot flags of the
+    /// multi-agent envs (terminated (B, N): broken or the world terminated; truncated
+    /// (B, N): the world truncated and the robot not terminated; done (B, N): either; and
+    /// the worlds' done (B,)), and with `sb3_infos` the list of stable-baselines3 info
+    /// dicts (returned; else None), the reward terms in them with `info_terms`.
+    #[pyo3(signature = (actions, autoreset, obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, *, state = None, final_state = None, episodes = None, agent_done = None, sb3_infos = false, info_terms = true))]
     #[allow(clippy::too_many_arguments)]
     fn step<'py>(
         &mut self,
@@ -93,7 +100,9 @@ impl PyBatch {
         mut success: PyReadwriteArray1<'py, bool>,
         mut reset: PyReadwriteArray1<'py, bool>,
         state: Option<PyReadwriteArray2<'py, f32>>,
+        final_state: Option<PyReadwriteArray2<'py, f32>>,
         episodes: Option<PyReadwriteArray2<'py, f32>>,
+        agent_done: Option<AgentDone<'py>>,
         sb3_infos: bool,
         info_terms: bool,
     ) -> PyResult<Option<Bound<'py, PyList>>> {
@@ -105,11 +114,10 @@ impl PyBatch {
             let mut dims = vec![b];
             dims.extend(self.action_shape());
             read_f32("actions", actions, &dims, &mut self.buf)?;
-            let (mut state, mut episodes) = (state, episodes);
-            let state = match state.as_mut() {
-                Some(s) => Some(slice_mut("state", s, b * self.state_dim())?),
-                None => None,
-            };
+            let (mut state, mut final_state, mut episodes) = (state, final_state, episodes);
+            let sd = self.state_dim();
+            let state = state.as_mut().map(|s| slice_mut("state", s, b * sd)).transpose()?;
+            let final_state = final_state.as_mut().map(|s| slice_mut("final_state", s, b * sd)).transpose()?;
             let episodes = match episodes.as_mut() {
                 Some(e) => Some(slice_mut("episodes", e, b * EpisodeStats::NAMES.len())?),
                 None => None,
@@ -126,12 +134,22 @@ impl PyBatch {
                 success: slice_mut("success", &mut success, b)?,
                 reset: slice_mut("reset", &mut reset, b)?,
                 state,
+                final_state,
             };
             let (batch, acts) = (&mut self.batch, &self.buf);
             py.detach(|| batch.step(acts, autoreset, out)).map_err(to_py)?;
             let (term, trunc) = (terminated.as_slice().expect("checked"), truncated.as_slice().expect("checked"));
             if let Some(e) = episodes {
                 episode_rows(&self.batch, term, trunc, e);
+            }
+            if let Some((mut rt, mut rr, mut rd, mut wd)) = agent_done {
+                let flags = AgentFlags {
+                    terminated: slice_mut("agent_done[0]", &mut rt, b * n)?,
+                    truncated: slice_mut("agent_done[1]", &mut rr, b * n)?,
+                    done: slice_mut("agent_done[2]", &mut rd, b * n)?,
+                    world_done: slice_mut("agent_done[3]", &mut wd, b)?,
+                };
+                agent_flags(alive.as_slice().expect("checked"), term, trunc, n, flags);
             }
             if !sb3_infos {
                 return Ok(None);
@@ -287,6 +305,29 @@ impl PyBatch {
 }
 
 /// Row i of `out` (B × K): the statistics of world i's episode if it ended in this step, NaN otherwise.
+/// The per-robot done flags of the multi-agent envs, (B, N) each, and the worlds' done.
+type AgentDone<'py> = (PyReadwriteArray2<'py, bool>, PyReadwriteArray2<'py, bool>, PyReadwriteArray2<'py, bool>, PyReadwriteArray1<'py, bool>);
+
+struct AgentFlags<'a> {
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+    done: &'a mut [bool],
+    world_done: &'a mut [bool],
+}
+
+/// A robot is terminated when it broke or its world terminated, truncated when its world
+/// truncated and it is not terminated.
+fn agent_flags(alive: &[bool], terminated: &[bool], truncated: &[bool], n: usize, out: AgentFlags<'_>) {
+    for (i, (&term, &trunc)) in terminated.iter().zip(truncated).enumerate() {
+        out.world_done[i] = term || trunc;
+        let robots = alive[i * n..(i + 1) * n].iter().zip(&mut out.terminated[i * n..(i + 1) * n]);
+        for ((a, rt), (rr, rd)) in robots.zip(out.truncated[i * n..(i + 1) * n].iter_mut().zip(&mut out.done[i * n..(i + 1) * n])) {
+            *rt = !a || term;
+            (*rr, *rd) = (trunc && !*rt, *rt || trunc);
+        }
+    }
+}
+
 fn episode_rows(batch: &Batch, terminated: &[bool], truncated: &[bool], out: &mut [f32]) {
     let k = EpisodeStats::NAMES.len();
     for (i, (t, row)) in batch.tasks.iter().zip(out.chunks_mut(k)).enumerate() {

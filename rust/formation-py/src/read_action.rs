@@ -37,9 +37,10 @@ pub fn read_f32_named(name: &dyn Fn() -> String, obj: &Bound<'_, PyAny>, expect:
     buf.clear();
     if let Ok(a) = obj.cast::<PyArrayDyn<f32>>() {
         let ro = a.readonly();
+        // `as_slice` also takes Fortran order; only C order is the logical order.
         match ro.as_slice() {
-            Ok(s) => buf.extend_from_slice(s),
-            Err(_) => buf.extend(ro.as_array().iter().copied()),
+            Ok(s) if untyped.is_c_contiguous() => buf.extend_from_slice(s),
+            _ => buf.extend(ro.as_array().iter().copied()),
         }
         return Ok(());
     }
