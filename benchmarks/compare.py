@@ -20,8 +20,9 @@ which the observations and rewards read) costs.
 
 The trainers' doors are measured against our native batch of the same size: the SB3
 `VecEnv`, TorchRL's `step_and_maybe_reset` (what its collectors call), `rollout` and
-`Collector` (16 steps per call, default settings), and the PettingZoo parallel env
-against one `gym.make` env. Large worlds: one world of N robots (the cooperative family,
+`Collector` (16 steps per call, default settings; `rollout` again with torch's
+allocator on transparent huge pages, `THP_MEM_ALLOC_ENABLE=1`, against the row without),
+and the PettingZoo parallel env against one `gym.make` env. Large worlds: one world of N robots (the cooperative family,
 AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
 """
 
@@ -281,6 +282,14 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         for how, label in (("step", "step_and_maybe_reset"), ("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
         for b in (1024, 4096)
     },
+    # torch's allocator with transparent huge pages (THP_MEM_ALLOC_ENABLE=1, set per row).
+    **{
+        f"ours_torchrl_rollout_{b}_thp": (
+            f"ours FormationTorchRLEnv × {b}, rollout({T_CHUNK}), random, THP_MEM_ALLOC_ENABLE=1",
+            (lambda b=b: _ours_torchrl(b, "rollout")),
+        )
+        for b in (1024, 4096)
+    },
     **{
         f"ours_world_{n}_t{t}": (f"ours one world of {n:,} robots (cooperative, AVF acting), {t} thread{'s' if t > 1 else ''}", (lambda n=n: _ours_world(n)))
         for n in (10_000, 100_000)
@@ -308,6 +317,7 @@ BASELINE = {
     "ours_parallel_avf": "ours_gym_avf",
     **{f"ours_sb3_{b}": f"ours_vector_{b}" for b in (1024, 4096)},
     **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)},
+    **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
 
@@ -320,7 +330,8 @@ def run_row(name: str, seconds: float) -> dict[str, Any]:
         return {"row": name, "skipped": f"not installed: {e.name or e}"}
     elapsed, env_steps = _timed(step, seconds, warmup=min(1.0, seconds / 3))
     rate = env_steps / elapsed
-    return {"row": name, "env_steps_per_s": rate, "agent_steps_per_s": rate * agents, "seconds": elapsed}
+    settings = {k: os.environ[k] for k in ("RAYON_NUM_THREADS", "THP_MEM_ALLOC_ENABLE") if k in os.environ}
+    return {"row": name, "env_steps_per_s": rate, "agent_steps_per_s": rate * agents, "seconds": elapsed, "env": settings}
 
 
 def _versions() -> dict[str, str]:
@@ -338,7 +349,8 @@ def _versions() -> dict[str, str]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=5.0, help="timed seconds per row")
-    ap.add_argument("--rows", nargs="*", default=list(ROWS), choices=list(ROWS), metavar="ROW", help="rows to run")
+    ap.add_argument("--rows", nargs="*", default=[r for r in ROWS if not r.startswith("ours_world_")], choices=list(ROWS), metavar="ROW",
+                    help="rows to run (default: all but the large-world rows, which run only when named)")
     ap.add_argument("--repeat", type=int, default=1, help="passes over all rows, round-robin; each row keeps its best pass "
                     "(on a shared machine other jobs only ever slow a pass down)")
     ap.add_argument("--json", help="also write the results here")
@@ -363,6 +375,8 @@ def main() -> None:
             env = dict(os.environ)
             if name.startswith("ours_world_"):
                 env["RAYON_NUM_THREADS"] = name.rsplit("_t", 1)[1]
+            if name.endswith("_thp"):
+                env["THP_MEM_ALLOC_ENABLE"] = "1"
             proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
             if proc.returncode != 0:
                 r = {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}

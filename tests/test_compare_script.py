@@ -44,8 +44,8 @@ def test_a_missing_simulator_is_a_skip_not_a_failure() -> None:
 def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("torchrl")
-    rows = ["ours_vector_1024", "ours_sb3_1024", "ours_torchrl_step_1024", "ours_torchrl_collector_1024", "ours_world_10000_t1",
-            "ours_world_10000_t2"]
+    rows = ["ours_vector_1024", "ours_sb3_1024", "ours_torchrl_step_1024", "ours_torchrl_collector_1024", "ours_torchrl_rollout_1024",
+            "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
     out = tmp_path / "r.json"
     r = _run("--seconds", "0.3", "--rows", *rows, "--json", str(out))
     assert r.returncode == 0, r.stderr
@@ -58,6 +58,12 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     assert lines["ours FormationSB3VecEnv × 1024, random"].endswith("| ours VectorEnv × 1024, random |")
     assert lines["ours one world of 10,000 robots (cooperative, AVF acting), 2 threads"].endswith(
         "| ours one world of 10,000 robots (cooperative, AVF acting), 1 thread |")
+    assert lines["ours FormationTorchRLEnv × 1024, rollout(16), random, THP_MEM_ALLOC_ENABLE=1"].endswith(
+        "| ours FormationTorchRLEnv × 1024, rollout(16), random |")
+    # Each row ran under its own settings.
+    assert results["ours_world_10000_t2"]["env"] == {"RAYON_NUM_THREADS": "2"}
+    assert results["ours_torchrl_rollout_1024_thp"]["env"]["THP_MEM_ALLOC_ENABLE"] == "1"
+    assert "THP_MEM_ALLOC_ENABLE" not in results["ours_torchrl_rollout_1024"]["env"]
 
 
 def test_train_throughput_runs_both_trainers(tmp_path: Path) -> None:
