@@ -82,6 +82,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--minutes", type=float, default=0.5, help="training wall time per configuration")
     ap.add_argument("--configs", nargs="*", default=CONFIGS, metavar="CONFIG")
+    ap.add_argument("--repeat", type=int, default=1, help="passes over all configurations, round-robin; each keeps its "
+                    "fastest pass (on a shared machine other jobs only ever slow a pass down)")
     ap.add_argument("--json", help="also write the results here")
     ap.add_argument("--from-json", help="print the table of a run saved with --json (runs nothing)")
     ap.add_argument("--one", help=argparse.SUPPRESS)  # internal: run one configuration, print JSON
@@ -92,26 +94,30 @@ def main() -> None:
     if args.from_json:
         with open(args.from_json) as f:
             saved = json.load(f)
-        print_table(saved["minutes"], saved["results"])
+        print_table(saved["minutes"], saved["results"], saved.get("repeat", 1))
         return
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    results = []
-    for config in args.configs:
-        cmd = [sys.executable, os.path.abspath(__file__), "--one", config, "--minutes", str(args.minutes)]
-        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
-        if proc.returncode != 0:
-            raise SystemExit(f"{config} failed:\n{proc.stderr[-3000:]}")
-        results.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-        print(f"  {config}: {results[-1]['steps_per_s']:,.0f} steps/s", file=sys.stderr)
-    print_table(args.minutes, results)
+    best: dict[str, dict[str, Any]] = {}
+    for _ in range(max(1, args.repeat)):
+        for config in args.configs:
+            cmd = [sys.executable, os.path.abspath(__file__), "--one", config, "--minutes", str(args.minutes)]
+            proc = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
+            if proc.returncode != 0:
+                raise SystemExit(f"{config} failed:\n{proc.stderr[-3000:]}")
+            r = json.loads(proc.stdout.strip().splitlines()[-1])
+            if config not in best or r["steps_per_s"] > best[config]["steps_per_s"]:
+                best[config] = r
+            print(f"  {config}: {r['steps_per_s']:,.0f} steps/s", file=sys.stderr)
+    results = [best[c] for c in args.configs]
+    print_table(args.minutes, results, args.repeat)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"minutes": args.minutes, "results": results}, f, indent=1)
+            json.dump({"minutes": args.minutes, "repeat": args.repeat, "results": results}, f, indent=1)
 
 
-def print_table(minutes: float, results: list[dict[str, Any]]) -> None:
+def print_table(minutes: float, results: list[dict[str, Any]], repeat: int = 1) -> None:
     """The markdown table of a run."""
-    print(f"{os.cpu_count()} CPUs; {minutes:g} min of training per row")
+    print(f"{os.cpu_count()} CPUs; {minutes:g} min of training per row, best of {repeat} pass{'es' if repeat > 1 else ''}")
     print()
     print("| trainer | worlds | action repeat | torch threads | simulator steps/s | decisions/s | time in the env |")
     print("|---|---:|---:|---:|---:|---:|---:|")
