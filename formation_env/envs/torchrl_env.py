@@ -201,7 +201,7 @@ class FormationTorchRLEnv(EnvBase):
             not self._seed_pending
             and cls._step is FormationTorchRLEnv._step
             and cls._reset is FormationTorchRLEnv._reset
-            and self._post_step_mdp_hooks is None
+            and getattr(self, "_post_step_mdp_hooks", None) is None
             and not self.__dict__.get("_torchrl_native_autoreset", False)
             and not self.run_type_checks
             and tensordict.device == self.device
