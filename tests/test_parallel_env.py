@@ -282,3 +282,25 @@ def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path() -> None:
         partial += bool(done.any() and not done.all())
         dead += bool((~out_f["next", "robot", "mask"]).any())
     assert partial >= 10 and dead >= 100, (partial, dead)
+
+
+def test_torchrl_bad_actions_name_the_argument_and_leave_the_env_usable() -> None:
+    """A NaN action in `step_and_maybe_reset` (the fused path) raises an error naming the
+    world, and no world moved: the next good step equals a fresh env's."""
+    pytest.importorskip("torchrl")
+    import torch
+
+    from formation_env.envs.torchrl_env import FormationTorchRLEnv
+
+    e, ref = FormationTorchRLEnv(3, "shape"), FormationTorchRLEnv(3, "shape")
+    for x in (e, ref):
+        x.set_seed(5)
+    td, td_ref = e.reset(), ref.reset()
+    bad = torch.zeros(3, e.n_robots, 2)
+    bad[1, 4, 0] = float("nan")
+    with pytest.raises(fe.ActionError, match=r"action\[1\].*NaN"):
+        e.step_and_maybe_reset(td.set(("robot", "action"), bad))
+    good = torch.full((3, e.n_robots, 2), 0.5)
+    out, _ = e.step_and_maybe_reset(td.exclude("next").set(("robot", "action"), good))
+    out_ref, _ = ref.step_and_maybe_reset(td_ref.set(("robot", "action"), good.clone()))
+    assert torch.equal(out["next", "robot", "observation"], out_ref["next", "robot", "observation"])
