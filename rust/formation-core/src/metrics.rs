@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::Diagnostics;
 use crate::world::World;
 use crate::world::grid::{BRUTE_FORCE_MAX, Grid, use_brute};
+use crate::world::lists::ParLists;
 
 /// Swarms up to this size get the exact minimum pair distance (through the grid, with a
 /// full scan in a step where no pair is within `MIN_DISTANCE_RANGE`); larger ones only
@@ -50,6 +51,9 @@ pub struct Metrics {
     sizes_now: Vec<usize>,
     near: Vec<u32>,
     grid: Grid,
+    /// Jobs of a large world's pair scan.
+    #[serde(skip)]
+    par: ParLists,
     /// The last step's closest pair (∞: none seen), to size the next step's query.
     #[serde(default = "infinite")]
     step_min: f64,
@@ -89,6 +93,7 @@ impl Metrics {
             sizes_now: Vec::new(),
             near: Vec::new(),
             grid: Grid::default(),
+            par: ParLists::default(),
             step_min: f64::INFINITY,
         }
     }
@@ -190,6 +195,27 @@ impl Metrics {
         self.grid.rebuild(&world.pos, &world.alive, r);
         // Squared distances, one sqrt at the end (as in `scan_pairs`): |p_i - p_j| is
         // sqrt(|p_j - p_i|²) bit for bit (nalgebra's norm), and sqrt is monotonic.
+        if ParLists::worth(world.n_robots()) {
+            // Each robot's pairs in a parallel job, joined in robot order: the same list.
+            let (grid, pos, alive, colliding) = (&self.grid, &world.pos, &world.alive, &mut self.colliding);
+            let robot = |i: usize, _: &mut Vec<u32>, near: &mut Vec<u32>| {
+                let mut m = f64::INFINITY;
+                if alive[i] {
+                    let start = near.len();
+                    grid.visit(pos, alive, i, r, |j, d2| {
+                        if j > i {
+                            m = m.min(d2);
+                            if crate::math::sqrt_below(d2, contact) {
+                                near.push(j as u32);
+                            }
+                        }
+                    });
+                    near[start..].sort_unstable();
+                }
+                m
+            };
+            return self.par.build_min(world.n_robots(), robot, |i, near| colliding.extend(near.iter().map(|&j| (i as u32, j))));
+        }
         let mut local2 = f64::INFINITY;
         let (grid, near) = (&self.grid, &mut self.near);
         for i in 0..world.n_robots() {
@@ -270,17 +296,25 @@ mod tests {
 
     /// A swarm above the exact-minimum size: the closest pair within range and the
     /// collision onsets equal a scan of every pair, while pairs close in, spread out
-    /// (no pair within the first query's radius) and collide.
+    /// (no pair within the first query's radius) and collide; 500 robots in order, and
+    /// 2100 on two threads (each robot's pairs in a parallel job).
     #[test]
     fn closest_pair_and_collisions_equal_a_full_scan() {
-        let n = 500;
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for (n, steps) in [(500, 60), (2100, 12)] {
+            assert_eq!(two.install(|| crate::world::lists::ParLists::worth(n)), n >= 2048);
+            two.install(|| pairs_equal_a_full_scan(n, steps));
+        }
+    }
+
+    fn pairs_equal_a_full_scan(n: usize, steps: usize) {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         let start: Vec<String> = (0..n).map(|i| format!("[{}.0, {}.0]", 40 * (i % 25), 40 * (i / 25))).collect();
         let text = format!("name = \"m\"\nduration = 100.0\ncontroller = \"none\"\n[robots]\nradius = 1.5\npositions = [{}]\n", start.join(", "));
         let mut sim = Sim::from_toml(&text, None).unwrap();
         let contact = 2.0 * sim.world.spec.robot_radius;
         let (mut want_min, mut want_hits, mut prev) = (f64::INFINITY, 0u64, Vec::<(usize, usize)>::new());
-        for step in 0..60 {
+        for step in 0..steps {
             // Spread (spacing 40..160 m, nothing within 50 m at times) or jittered with a few close pairs.
             let spacing = [40.0, 160.0, 12.0, 4.0][step % 4];
             let pos: Vec<Vec2> = (0..n)

@@ -20,6 +20,8 @@ struct Part {
     /// The end of each of the job's robots' lists in `items`.
     ends: Vec<u32>,
     scratch: Vec<u32>,
+    /// The minimum of the job's values (`build_min`).
+    min: f64,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -35,7 +37,20 @@ impl ParLists {
 
     /// Builds robot i's list with `list(i, scratch, out)` (appending to `out`) for every
     /// i < n in parallel, then hands each list to `emit(i, list)` in ascending i.
-    pub fn build(&mut self, n: usize, list: impl Fn(usize, &mut Vec<u32>, &mut Vec<u32>) + Sync, mut emit: impl FnMut(usize, &[u32])) {
+    pub fn build(&mut self, n: usize, list: impl Fn(usize, &mut Vec<u32>, &mut Vec<u32>) + Sync, emit: impl FnMut(usize, &[u32])) {
+        self.build_min(
+            n,
+            |i, scratch, out| {
+                list(i, scratch, out);
+                f64::INFINITY
+            },
+            emit,
+        );
+    }
+
+    /// As `build`, with `list` also returning a value per robot: returns their minimum
+    /// (∞ for none; a minimum is the same bits in any order).
+    pub fn build_min(&mut self, n: usize, list: impl Fn(usize, &mut Vec<u32>, &mut Vec<u32>) -> f64 + Sync, mut emit: impl FnMut(usize, &[u32])) -> f64 {
         let jobs = n.div_ceil(ROBOTS_PER_JOB);
         if self.parts.len() < jobs {
             self.parts.resize_with(jobs, Part::default);
@@ -45,12 +60,14 @@ impl ParLists {
             with_mode(mode, || {
                 part.items.clear();
                 part.ends.clear();
+                part.min = f64::INFINITY;
                 for i in c * ROBOTS_PER_JOB..((c + 1) * ROBOTS_PER_JOB).min(n) {
-                    list(i, &mut part.scratch, &mut part.items);
+                    part.min = part.min.min(list(i, &mut part.scratch, &mut part.items));
                     part.ends.push(part.items.len() as u32);
                 }
             })
         });
+        let min = self.parts[..jobs].iter().fold(f64::INFINITY, |m, p| m.min(p.min));
         for (c, part) in self.parts[..jobs].iter().enumerate() {
             let mut a = 0;
             for (k, &b) in part.ends.iter().enumerate() {
@@ -58,6 +75,7 @@ impl ParLists {
                 a = b as usize;
             }
         }
+        min
     }
 }
 
