@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     critic = build_critic(net["n_agents"], net["obs_dim"], args.cells, args.depth, centralised=args.algo == "mappo")
     frames_per_batch = min(args.frames_per_batch, args.frames)
     # return_same_td: each batch is used up before the next is collected, so the collector
-    # need not clone it (a copy of every batch; a third of a step at 4096 worlds).
+    # need not clone it.
     collector = Collector(env, actor, frames_per_batch=frames_per_batch, total_frames=args.frames, device="cpu",
                           auto_register_policy_transforms=False, return_same_td=True)
     # Advantages normalized per robot (the agent dimension kept apart).

@@ -22,8 +22,9 @@ The trainers' doors are measured against our native batch of the same size: the 
 `VecEnv`, TorchRL's `step_and_maybe_reset` (what its collectors call), `rollout` and
 `Collector` (16 steps per call, default settings; `rollout` again with torch's
 allocator on transparent huge pages, `THP_MEM_ALLOC_ENABLE=1`, against the row without),
-and the PettingZoo parallel env against one `gym.make` env. Large worlds: one world of N robots (the cooperative family,
-AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
+and the PettingZoo parallel env against one `gym.make` env. Large worlds (run only when
+named): one world of N robots (the cooperative family, AVF acting) on 1 and on 2 threads
+(`RAYON_NUM_THREADS`), each against its 1-thread row.
 """
 
 from __future__ import annotations
@@ -38,6 +39,8 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+
+from passes import best_of
 
 N_AGENTS = 9
 POOL = 64  # pre-drawn actions cycled through
@@ -368,25 +371,19 @@ def main() -> None:
         print_table(args, saved["results"], saved["versions"])
         return
 
-    results: dict[str, dict[str, Any]] = {}
-    for _ in range(max(1, args.repeat)):
-        for name in args.rows:
-            cmd = [sys.executable, os.path.abspath(__file__), "--row", name, "--seconds", str(args.seconds)]
-            env = dict(os.environ)
-            if name.startswith("ours_world_"):
-                env["RAYON_NUM_THREADS"] = name.rsplit("_t", 1)[1]
-            if name.endswith("_thp"):
-                env["THP_MEM_ALLOC_ENABLE"] = "1"
-            proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
-            if proc.returncode != 0:
-                r = {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}
-            else:
-                r = json.loads(proc.stdout.strip().splitlines()[-1])
-            best = results.get(name, {})
-            if "env_steps_per_s" not in best or r.get("env_steps_per_s", 0.0) > best["env_steps_per_s"]:
-                results[name] = r
-            print(f"  {name}: {r.get('env_steps_per_s', r.get('skipped') or r.get('failed'))}", file=sys.stderr)
+    def run(name: str) -> dict[str, Any]:
+        cmd = [sys.executable, os.path.abspath(__file__), "--row", name, "--seconds", str(args.seconds)]
+        env = dict(os.environ)
+        if name.startswith("ours_world_"):
+            env["RAYON_NUM_THREADS"] = name.rsplit("_t", 1)[1]
+        if name.endswith("_thp"):
+            env["THP_MEM_ALLOC_ENABLE"] = "1"
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        if proc.returncode != 0:
+            return {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}
+        return json.loads(proc.stdout.strip().splitlines()[-1])
 
+    results = best_of(args.rows, args.repeat, run, "env_steps_per_s")
     print_table(args, results, _versions())
     if args.json:
         with open(args.json, "w") as f:

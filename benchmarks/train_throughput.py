@@ -21,6 +21,8 @@ import tempfile
 import time
 from typing import Any
 
+from passes import best_of
+
 CONFIGS = [
     "sb3:cooperative:gains:16:10",
     "sb3:cooperative:gains:64:10",
@@ -97,17 +99,15 @@ def main() -> None:
         print_table(saved["minutes"], saved["results"], saved.get("repeat", 1))
         return
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    best: dict[str, dict[str, Any]] = {}
-    for _ in range(max(1, args.repeat)):
-        for config in args.configs:
-            cmd = [sys.executable, os.path.abspath(__file__), "--one", config, "--minutes", str(args.minutes)]
-            proc = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
-            if proc.returncode != 0:
-                raise SystemExit(f"{config} failed:\n{proc.stderr[-3000:]}")
-            r = json.loads(proc.stdout.strip().splitlines()[-1])
-            if config not in best or r["steps_per_s"] > best[config]["steps_per_s"]:
-                best[config] = r
-            print(f"  {config}: {r['steps_per_s']:,.0f} steps/s", file=sys.stderr)
+
+    def run(config: str) -> dict[str, Any]:
+        cmd = [sys.executable, os.path.abspath(__file__), "--one", config, "--minutes", str(args.minutes)]
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
+        if proc.returncode != 0:
+            raise SystemExit(f"{config} failed:\n{proc.stderr[-3000:]}")
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+
+    best = best_of(args.configs, args.repeat, run, "steps_per_s")
     results = [best[c] for c in args.configs]
     print_table(args.minutes, results, args.repeat)
     if args.json:

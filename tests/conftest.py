@@ -41,6 +41,42 @@ def bare_text() -> str:
     return BARE
 
 
+DESYNC = """
+name = "desync"
+description = "Worlds that end at different steps: random starts, sensing noise, a robot that breaks."
+dt = 0.1
+duration = 12.0
+seed = 0
+controller = "shape"
+
+[robots]
+spawn = { count = 4, min = [0.0, 0.0], max = [150.0, 150.0], min_separation = 30.0 }
+max_speed = 5.0
+max_accel = 20.0
+breaks = [{ robot = 2, at = 1.5 }]
+
+[[targets]]
+start = [250.0, 75.0]
+
+[formation]
+shape = "v"
+angle = 2.0943951023931953
+spacing = 40.0
+
+[noise]
+position_std = 1.0
+
+[options]
+stop_on_success = true
+reach_tolerance = 20.0
+"""
+
+
+@pytest.fixture
+def desync_text() -> str:
+    return DESYNC
+
+
 def same(a: object, b: object) -> bool:
     """Exact equality of nested step outputs (dicts, tuples, lists, arrays, numbers), with
     NaN equal to NaN: an episode statistic that is undefined (never reached) is NaN in

@@ -8,6 +8,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -19,14 +20,21 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
-def test_our_rows_step_and_the_table_names_their_baseline(tmp_path: Path) -> None:
-    rows = ["ours_gym", "ours_vector_8", "ours_vector_4096_preset", "ours_vector_4096_preset_none"]
+def _run_rows(tmp_path: Path, seconds: float, rows: list[str]) -> tuple[subprocess.CompletedProcess[str], dict[str, Any]]:
+    """Runs `rows` for `seconds` each: the process and its saved results, every row stepped."""
     out = tmp_path / "r.json"
-    r = _run("--seconds", "0.2", "--rows", *rows, "--json", str(out))
+    r = _run("--seconds", str(seconds), "--rows", *rows, "--json", str(out))
     assert r.returncode == 0, r.stderr
     results = json.loads(out.read_text())["results"]
     for name in rows:
         assert results[name]["env_steps_per_s"] > 0, results[name]
+    return r, results
+
+
+def test_our_rows_step_and_the_table_names_their_baseline(tmp_path: Path) -> None:
+    rows = ["ours_gym", "ours_vector_8", "ours_vector_4096_preset", "ours_vector_4096_preset_none"]
+    r, results = _run_rows(tmp_path, 0.2, rows)
+    for name in rows:
         assert results[name]["agent_steps_per_s"] == results[name]["env_steps_per_s"] * 9
     # The floor row runs the same preset without a controller, against VMAS navigation.
     assert "ch3_noise_obstacles without a controller" in r.stdout
@@ -46,12 +54,7 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     pytest.importorskip("torchrl")
     rows = ["ours_vector_1024", "ours_sb3_1024", "ours_torchrl_step_1024", "ours_torchrl_collector_1024", "ours_torchrl_rollout_1024",
             "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
-    out = tmp_path / "r.json"
-    r = _run("--seconds", "0.3", "--rows", *rows, "--json", str(out))
-    assert r.returncode == 0, r.stderr
-    results = json.loads(out.read_text())["results"]
-    for name in rows:
-        assert results[name]["env_steps_per_s"] > 0, results[name]
+    r, results = _run_rows(tmp_path, 0.3, rows)
     assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
     # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
     lines = {line.split(" | ")[0].lstrip("| "): line for line in r.stdout.splitlines() if line.startswith("| ours")}

@@ -210,38 +210,7 @@ def test_torchrl_rollout_keeps_final_observations_across_resets() -> None:
     assert td["next", "truncated"].sum() == 2 * (steps // cycles)
 
 
-DESYNC = """
-name = "desync"
-description = "Worlds that end at different steps: random starts, sensing noise, a robot that breaks."
-dt = 0.1
-duration = 12.0
-seed = 0
-controller = "shape"
-
-[robots]
-spawn = { count = 4, min = [0.0, 0.0], max = [150.0, 150.0], min_separation = 30.0 }
-max_speed = 5.0
-max_accel = 20.0
-breaks = [{ robot = 2, at = 1.5 }]
-
-[[targets]]
-start = [250.0, 75.0]
-
-[formation]
-shape = "v"
-angle = 2.0943951023931953
-spacing = 40.0
-
-[noise]
-position_std = 1.0
-
-[options]
-stop_on_success = true
-reach_tolerance = 20.0
-"""
-
-
-def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path() -> None:
+def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path(desync_text: str) -> None:
     """`step_and_maybe_reset` restarts finished worlds in the step's native call; its two
     tensordicts equal TorchRL's generic step + maybe_reset (a separate partial reset merged
     by torch.where) key for key and bit for bit, over worlds that end at different steps
@@ -252,7 +221,7 @@ def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path() -> None:
 
     from formation_env.envs.torchrl_env import FormationTorchRLEnv
 
-    sc = fe.Scenario.from_toml(DESYNC)
+    sc = fe.Scenario.from_toml(desync_text)
     b = 6
     fused, generic = FormationTorchRLEnv(b, sc, "residual"), FormationTorchRLEnv(b, sc, "residual")
     fused.set_seed(2)
@@ -261,13 +230,11 @@ def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path() -> None:
     rng = torch.Generator().manual_seed(0)
     partial = dead = 0
 
-    def same(x, y, where) -> None:
+    def equal(x, y, where) -> None:
         kx, ky = set(x.keys(True, True)), set(y.keys(True, True))
         assert kx == ky, (where, kx ^ ky)
         for k in kx:
-            u, v = x[k], y[k]
-            assert u.dtype == v.dtype and u.shape == v.shape, (where, k)
-            assert torch.equal(u, v) or (u.is_floating_point() and torch.equal(u.isnan(), v.isnan()) and torch.equal(u.nan_to_num(), v.nan_to_num())), (where, k)
+            assert same(x[k].numpy(), y[k].numpy()), (where, k)
 
     for t in range(300):
         act = 0.3 * torch.randn(b, fused.n_robots, 2, generator=rng).clamp(-1, 1)
@@ -276,8 +243,8 @@ def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path() -> None:
             td.set("logits", torch.full((b, 3), float(t)))
         out_f, td_f = fused.step_and_maybe_reset(td_f)
         out_g, td_g = EnvBase._step_and_maybe_reset(generic, td_g)
-        same(out_f, out_g, ("step", t))
-        same(td_f, td_g, ("next root", t))
+        equal(out_f, out_g, ("step", t))
+        equal(td_f, td_g, ("next root", t))
         done = out_f["next", "done"].squeeze(-1)
         partial += bool(done.any() and not done.all())
         dead += bool((~out_f["next", "robot", "mask"]).any())

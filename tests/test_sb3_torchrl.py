@@ -117,8 +117,10 @@ def test_sb3_infos_need_autoreset_and_outputs_are_checked() -> None:
         b.step(a, False, *bufs, final_state=np.zeros((2, 3), np.float32))
     n = bufs[4].shape[1]
     flags = (np.zeros((2, n), bool), np.zeros((2, n), bool), np.zeros((2, n + 1), bool), np.zeros(2, bool))
+    before = b.states()
     with pytest.raises(Exception, match=r"agent_done\[2\]"):
         b.step(a, False, *bufs, agent_done=flags)
+    assert np.array_equal(b.states(), before), "a bad output buffer is found before the step"
     with pytest.raises(Exception, match="obs: must be a C-contiguous"):
         b.step(a, False, np.asfortranarray(np.zeros(bufs[0].shape, np.float32)), *bufs[1:])
     lean = fe.FormationSB3VecEnv(2, "shape", "acceleration")

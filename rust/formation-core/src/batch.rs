@@ -293,6 +293,28 @@ impl Batch {
     }
 }
 
+/// The per-robot done flags of the multi-agent envs, B × N each, and the worlds' done (B).
+pub struct AgentDone<'a> {
+    pub terminated: &'a mut [bool],
+    pub truncated: &'a mut [bool],
+    pub done: &'a mut [bool],
+    pub world_done: &'a mut [bool],
+}
+
+/// From a step's `alive` (B × N) and worlds' flags: a robot is terminated when it broke
+/// or its world terminated, truncated when its world truncated and it is not terminated.
+pub fn agent_done_flags(alive: &[bool], terminated: &[bool], truncated: &[bool], n: usize, out: AgentDone<'_>) {
+    for (i, (&term, &trunc)) in terminated.iter().zip(truncated).enumerate() {
+        out.world_done[i] = term || trunc;
+        let rows = i * n..(i + 1) * n;
+        let robots = alive[rows.clone()].iter().zip(&mut out.terminated[rows.clone()]);
+        for ((a, rt), (rr, rd)) in robots.zip(out.truncated[rows.clone()].iter_mut().zip(&mut out.done[rows])) {
+            *rt = !a || term;
+            (*rr, *rd) = (trunc && !*rt, *rt || trunc);
+        }
+    }
+}
+
 /// A step's rows of S-value states: the caller's buffer (checked for B × S values) or,
 /// when not asked for, one unread stand-in value per task. Returns (given, rows, width).
 fn state_rows<'a>(name: &str, given: Option<&'a mut [f32]>, stand_in: &'a mut [f32], b: usize, sd: usize) -> Result<(bool, &'a mut [f32], usize)> {
@@ -406,6 +428,16 @@ mod tests {
             assert!(batch.tasks.iter().all(|t| !t.sim.metrics_enabled()));
             assert!(singles.iter().all(|t| t.sim.metrics_enabled()));
         }
+    }
+
+    /// Robot flags: broken robots are terminated; a truncated world truncates the others.
+    #[test]
+    fn agent_done_flags_follow_the_worlds_and_the_broken_robots() {
+        let alive = [true, false, true, false];
+        let (mut t, mut r, mut d, mut w) = ([false; 4], [false; 4], [false; 4], [false; 2]);
+        let out = AgentDone { terminated: &mut t, truncated: &mut r, done: &mut d, world_done: &mut w };
+        agent_done_flags(&alive, &[false, true], &[true, false], 2, out);
+        assert_eq!((t, r, d, w), ([false, true, true, true], [true, false, false, false], [true; 4], [true, true]));
     }
 
     /// A large world builds its observation rows on both threads, bit for bit as on one,

@@ -31,14 +31,13 @@
 
 use std::cell::{Cell, RefCell};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Diagnostics, Role};
 use crate::math::Vec2;
 use crate::world::World;
 use crate::world::grid::Grid;
-use crate::world::lists::{ParLists, ROBOTS_PER_JOB};
+use crate::world::lists::{ParLists, jobs};
 
 /// Every entry is clamped to ±this, so the observation space is a finite box.
 pub const OBS_LIMIT: f32 = 1000.0;
@@ -230,15 +229,12 @@ impl Observer {
         self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
         let inputs = Inputs { cfg, world, diag, u_avf, time_frac, grid: &self.grid };
         if ParLists::worth(n) {
-            let mode = crate::world::grid::query_mode();
-            out.par_chunks_mut(ROBOTS_PER_JOB * d).enumerate().for_each(|(c, rows)| {
-                crate::world::lists::with_mode(mode, || {
-                    ROWS.with_borrow_mut(|s| {
-                        s.fit(n, m);
-                        for (k, row) in rows.chunks_mut(d).enumerate() {
-                            s.observe_robot(&inputs, c * ROBOTS_PER_JOB + k, row);
-                        }
-                    })
+            jobs(out, d, |first, rows| {
+                ROWS.with_borrow_mut(|s| {
+                    s.fit(n, m);
+                    for (k, row) in rows.chunks_mut(d).enumerate() {
+                        s.observe_robot(&inputs, first + k, row);
+                    }
                 })
             });
         } else {

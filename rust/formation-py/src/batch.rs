@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
 use formation_core::CoreError;
-use formation_core::batch::{Batch, BatchOut};
+use formation_core::batch::{AgentDone, Batch, BatchOut, agent_done_flags};
 use formation_core::render::Renderer;
 use formation_core::task::{ActionMode, EpisodeStats};
 
@@ -102,7 +102,7 @@ impl PyBatch {
         state: Option<PyReadwriteArray2<'py, f32>>,
         final_state: Option<PyReadwriteArray2<'py, f32>>,
         episodes: Option<PyReadwriteArray2<'py, f32>>,
-        agent_done: Option<AgentDone<'py>>,
+        agent_done: Option<AgentDoneArrays<'py>>,
         sb3_infos: bool,
         info_terms: bool,
     ) -> PyResult<Option<Bound<'py, PyList>>> {
@@ -120,6 +120,17 @@ impl PyBatch {
             let final_state = final_state.as_mut().map(|s| slice_mut("final_state", s, b * sd)).transpose()?;
             let episodes = match episodes.as_mut() {
                 Some(e) => Some(slice_mut("episodes", e, b * EpisodeStats::NAMES.len())?),
+                None => None,
+            };
+            // Every buffer is checked before the step, so a bad one leaves the batch as it was.
+            let mut agent_done = agent_done;
+            let flags = match agent_done.as_mut() {
+                Some((rt, rr, rd, wd)) => Some(AgentDone {
+                    terminated: slice_mut("agent_done[0]", rt, b * n)?,
+                    truncated: slice_mut("agent_done[1]", rr, b * n)?,
+                    done: slice_mut("agent_done[2]", rd, b * n)?,
+                    world_done: slice_mut("agent_done[3]", wd, b)?,
+                }),
                 None => None,
             };
             let out = BatchOut {
@@ -142,14 +153,8 @@ impl PyBatch {
             if let Some(e) = episodes {
                 episode_rows(&self.batch, term, trunc, e);
             }
-            if let Some((mut rt, mut rr, mut rd, mut wd)) = agent_done {
-                let flags = AgentFlags {
-                    terminated: slice_mut("agent_done[0]", &mut rt, b * n)?,
-                    truncated: slice_mut("agent_done[1]", &mut rr, b * n)?,
-                    done: slice_mut("agent_done[2]", &mut rd, b * n)?,
-                    world_done: slice_mut("agent_done[3]", &mut wd, b)?,
-                };
-                agent_flags(alive.as_slice().expect("checked"), term, trunc, n, flags);
+            if let Some(f) = flags {
+                agent_done_flags(alive.as_slice().expect("checked"), term, trunc, n, f);
             }
             if !sb3_infos {
                 return Ok(None);
@@ -304,30 +309,10 @@ impl PyBatch {
     }
 }
 
-/// Row i of `out` (B × K): the statistics of world i's episode if it ended in this step, NaN otherwise.
 /// The per-robot done flags of the multi-agent envs, (B, N) each, and the worlds' done.
-type AgentDone<'py> = (PyReadwriteArray2<'py, bool>, PyReadwriteArray2<'py, bool>, PyReadwriteArray2<'py, bool>, PyReadwriteArray1<'py, bool>);
+type AgentDoneArrays<'py> = (PyReadwriteArray2<'py, bool>, PyReadwriteArray2<'py, bool>, PyReadwriteArray2<'py, bool>, PyReadwriteArray1<'py, bool>);
 
-struct AgentFlags<'a> {
-    terminated: &'a mut [bool],
-    truncated: &'a mut [bool],
-    done: &'a mut [bool],
-    world_done: &'a mut [bool],
-}
-
-/// A robot is terminated when it broke or its world terminated, truncated when its world
-/// truncated and it is not terminated.
-fn agent_flags(alive: &[bool], terminated: &[bool], truncated: &[bool], n: usize, out: AgentFlags<'_>) {
-    for (i, (&term, &trunc)) in terminated.iter().zip(truncated).enumerate() {
-        out.world_done[i] = term || trunc;
-        let robots = alive[i * n..(i + 1) * n].iter().zip(&mut out.terminated[i * n..(i + 1) * n]);
-        for ((a, rt), (rr, rd)) in robots.zip(out.truncated[i * n..(i + 1) * n].iter_mut().zip(&mut out.done[i * n..(i + 1) * n])) {
-            *rt = !a || term;
-            (*rr, *rd) = (trunc && !*rt, *rt || trunc);
-        }
-    }
-}
-
+/// Row i of `out` (B × K): the statistics of world i's episode if it ended in this step, NaN otherwise.
 fn episode_rows(batch: &Batch, terminated: &[bool], truncated: &[bool], out: &mut [f32]) {
     let k = EpisodeStats::NAMES.len();
     for (i, (t, row)) in batch.tasks.iter().zip(out.chunks_mut(k)).enumerate() {

@@ -4,7 +4,6 @@
 //! tracking (4.26)–(4.27) with the size-scaled gain (4.28). Below r_α1 the links break
 //! and the robots pass as free robots, re-linking once the repulsion fades.
 
-use crate::world::lists::per_robot;
 use serde::{Deserialize, Serialize};
 
 use super::gains::RobotGains;
@@ -20,6 +19,7 @@ use crate::gains;
 use crate::math::Vec2;
 use crate::scenario::ScenarioConfig;
 use crate::world::World;
+use crate::world::lists::per_robot;
 
 gains! {
     /// Table 4.1 with the adaptive-size constants of §4.4.

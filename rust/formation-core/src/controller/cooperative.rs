@@ -4,7 +4,6 @@
 //! reduced while the robot itself sees an obstacle (4.31)–(4.32). Each robot's obstacle
 //! terms are those of chapter 2 (`avoid_obstacles`), including its trap escape.
 
-use crate::world::lists::per_robot;
 use serde::{Deserialize, Serialize};
 
 use super::adaptive::track_centroid;
@@ -23,6 +22,7 @@ use crate::gains;
 use crate::math::Vec2;
 use crate::scenario::{ObstacleSharing, ScenarioConfig};
 use crate::world::World;
+use crate::world::lists::per_robot;
 
 gains! {
     /// Table 4.1 with the rotational-field constants of §2.3 and the open gains of §4.5.

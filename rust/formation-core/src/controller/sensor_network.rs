@@ -5,7 +5,6 @@
 //! links (4.7) within r_α, obstacle repulsion, the leader pull for free sensors and
 //! the capped-linear pull of the sensor's own target (5.15)–(5.16).
 
-use crate::world::lists::per_robot;
 use serde::{Deserialize, Serialize};
 
 use super::gains::RobotGains;
@@ -22,6 +21,7 @@ use crate::gains;
 use crate::math::{Vec2, unit_from};
 use crate::scenario::{ScenarioConfig, SplitMode};
 use crate::world::World;
+use crate::world::lists::per_robot;
 
 gains! {
     /// Table 5.1 with the open constants of Algorithm 5.1.

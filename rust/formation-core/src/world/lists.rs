@@ -1,6 +1,7 @@
-//! Per-robot work of a large world on every core: index lists (neighbour sets) built
-//! in jobs and joined in robot order, and per-robot control laws. Each robot's result
-//! reads only the shared state, so it is the same bits on any number of threads.
+//! Per-robot work of a large world on every core: index lists (neighbour sets, close
+//! pairs) built in jobs and joined in robot order, and per-robot outputs (control laws,
+//! observation rows) written by jobs. Each robot's result reads only the shared state, so
+//! it is the same bits on any number of threads.
 
 use rayon::prelude::*;
 
@@ -84,13 +85,18 @@ impl ParLists {
 pub fn per_robot(alive: &[bool], u: &mut [Vec2], law: impl Fn(usize) -> Vec2 + Sync) {
     let one = |i: usize| if alive[i] { law(i) } else { Vec2::zeros() };
     if ParLists::worth(u.len()) {
-        let mode = query_mode();
-        u.par_chunks_mut(ROBOTS_PER_JOB)
-            .enumerate()
-            .for_each(|(c, us)| with_mode(mode, || us.iter_mut().enumerate().for_each(|(k, x)| *x = one(c * ROBOTS_PER_JOB + k))));
+        jobs(u, 1, |first, us| us.iter_mut().enumerate().for_each(|(k, x)| *x = one(first + k)));
     } else {
         u.iter_mut().enumerate().for_each(|(i, x)| *x = one(i));
     }
+}
+
+/// `job(first, rows)` over `out` split into the rows of `ROBOTS_PER_JOB` robots (`width`
+/// values each), in parallel, each job under the caller's query mode; `first` is the
+/// job's first robot.
+pub fn jobs<T: Send>(out: &mut [T], width: usize, job: impl Fn(usize, &mut [T]) + Sync) {
+    let mode = query_mode();
+    out.par_chunks_mut(ROBOTS_PER_JOB * width).enumerate().for_each(|(c, rows)| with_mode(mode, || job(c * ROBOTS_PER_JOB, rows)));
 }
 
 /// Runs `f` under the calling thread's query mode (a pool thread has its own).

@@ -64,6 +64,7 @@ impl Start {
 /// The robots placed so far, bucketed in square cells at least `min_separation` wide, so
 /// that a candidate is checked against the robots of its 3 × 3 cells (the only ones that
 /// can be closer) instead of all of them: the same test, linear instead of quadratic.
+/// Robots are added one at a time, which `Grid` (rebuilt from all positions) does not do.
 struct Placed {
     origin: Vec2,
     cell: f64,
