@@ -20,8 +20,11 @@ which the observations and rewards read) costs.
 
 The trainers' doors are measured against our native batch of the same size: the SB3
 `VecEnv`, TorchRL's `step_and_maybe_reset` (what its collectors call), `rollout` and
-`Collector` (16 steps per call, default settings; `rollout` again with torch's
-allocator on transparent huge pages, `THP_MEM_ALLOC_ENABLE=1`, against the row without),
+`Collector` (16 steps per call, default settings; again with the trajectory memory
+reused: `rollout(..., out=)` the previous trajectory, `Collector(return_same_td=True)`;
+a row that only allocates and writes fresh memory the size of one rollout's trajectory;
+and `rollout` with torch's allocator on transparent huge pages,
+`THP_MEM_ALLOC_ENABLE=1`, against the row without),
 and the PettingZoo parallel env against one `gym.make` env. Large worlds (run only when
 named): one world of N robots (the cooperative family, AVF acting) on 1 and on 2 threads
 (`RAYON_NUM_THREADS`), each against its 1-thread row.
@@ -186,18 +189,31 @@ def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int
             _, state["td"] = env.step_and_maybe_reset(policy(state["td"]))
             return n_envs
 
-    elif how == "rollout":
-        state = {"td": env.reset()}
+    elif how in ("rollout", "rollout_out"):
+        state = {"td": env.reset(), "out": None}
 
         def step(k: int) -> int:
-            out = env.rollout(T_CHUNK, policy, break_when_any_done=False, auto_reset=False, tensordict=state["td"])
+            # rollout_out: each chunk written into the previous chunk's trajectory (out=).
+            out = env.rollout(T_CHUNK, policy, break_when_any_done=False, auto_reset=False, tensordict=state["td"], out=state["out"])
+            if how == "rollout_out":
+                state["out"] = out
             state["td"] = env.step_mdp(out[..., -1])  # the next chunk goes on from the last step
+            return n_envs * T_CHUNK
+
+    elif how == "fresh":
+        # No stepping: only allocating and writing fresh memory the size of a rollout's
+        # trajectory, what every rollout without out= pays (page faults) on top of its steps.
+        template = env.rollout(T_CHUNK, policy, break_when_any_done=False)
+
+        def step(k: int) -> int:
+            template.apply(lambda x: torch.empty_like(x).zero_())
             return n_envs * T_CHUNK
 
     else:
         from torchrl.collectors import Collector
 
-        batches = iter(Collector(env, policy, frames_per_batch=n_envs * T_CHUNK, total_frames=-1))
+        # collector_same: the collector hands out its own buffer (return_same_td=True).
+        batches = iter(Collector(env, policy, frames_per_batch=n_envs * T_CHUNK, total_frames=-1, return_same_td=how == "collector_same"))
 
         def step(k: int) -> int:
             next(batches)
@@ -281,8 +297,15 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
     },
     **{f"ours_sb3_{b}": (f"ours FormationSB3VecEnv × {b}, random", (lambda b=b: _ours_sb3(b))) for b in (1024, 4096)},
     **{
-        f"ours_torchrl_{how}_{b}": (f"ours FormationTorchRLEnv × {b}, {label}, random", (lambda b=b, how=how: _ours_torchrl(b, how)))
-        for how, label in (("step", "step_and_maybe_reset"), ("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
+        f"ours_torchrl_{how}_{b}": (f"ours FormationTorchRLEnv × {b}, {label}{'' if how == 'fresh' else ', random'}", (lambda b=b, how=how: _ours_torchrl(b, how)))
+        for how, label in (
+            ("step", "step_and_maybe_reset"),
+            ("rollout", f"rollout({T_CHUNK})"),
+            ("rollout_out", f"rollout({T_CHUNK}, out=last trajectory)"),
+            ("collector", f"Collector ({T_CHUNK} steps a batch)"),
+            ("collector_same", f"Collector ({T_CHUNK} steps a batch, return_same_td=True)"),
+            ("fresh", f"no steps, a fresh rollout({T_CHUNK}) trajectory's memory allocated and written"),
+        )
         for b in (1024, 4096)
     },
     # torch's allocator with transparent huge pages (THP_MEM_ALLOC_ENABLE=1, set per row).
@@ -319,7 +342,7 @@ BASELINE = {
     "ours_parallel": "ours_gym",
     "ours_parallel_avf": "ours_gym_avf",
     **{f"ours_sb3_{b}": f"ours_vector_{b}" for b in (1024, 4096)},
-    **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)},
+    **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)},
     **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
@@ -405,7 +428,7 @@ def print_table(args: argparse.Namespace, results: dict[str, dict[str, Any]], ve
             continue
         base = results.get(BASELINE.get(name, ""), {})
         ratio = r["env_steps_per_s"] / base["env_steps_per_s"] if "env_steps_per_s" in base else None
-        against = ROWS[BASELINE[name]][0] if name in BASELINE else ""
+        against = ROWS[BASELINE[name]][0] if BASELINE.get(name) in results else ""  # named only where it is in this run
         print(
             f"| {label} | {r['env_steps_per_s']:,.0f} | {r['agent_steps_per_s']:,.0f} | "
             f"{'' if ratio is None else f'{ratio:,.2f}×' if ratio < 10 else f'{ratio:,.1f}×'} | {against} |"

@@ -32,13 +32,14 @@ def _run_rows(tmp_path: Path, seconds: float, rows: list[str]) -> tuple[subproce
 
 
 def test_our_rows_step_and_the_table_names_their_baseline(tmp_path: Path) -> None:
-    rows = ["ours_gym", "ours_vector_8", "ours_vector_4096_preset", "ours_vector_4096_preset_none"]
+    rows = ["ours_gym", "ours_parallel", "ours_vector_8", "ours_vector_4096_preset", "ours_vector_4096_preset_none"]
     r, results = _run_rows(tmp_path, 0.2, rows)
     for name in rows:
         assert results[name]["agent_steps_per_s"] == results[name]["env_steps_per_s"] * 9
-    # The floor row runs the same preset without a controller, against VMAS navigation.
-    assert "ch3_noise_obstacles without a controller" in r.stdout
-    assert "VMAS navigation (CPU) × 4096" in r.stdout
+    lines = {line.split(" | ")[0].lstrip("| "): line for line in r.stdout.splitlines() if line.startswith("| ours")}
+    # A baseline in the run is named with the ratio; one not in it (VMAS here) is not named.
+    assert lines["ours PettingZoo parallel, random"].endswith("× | ours gym.make, random accelerations |")
+    assert lines["ours VectorEnv × 4096, ch3_noise_obstacles without a controller, random"].endswith("|  |  |")
 
 
 def test_a_missing_simulator_is_a_skip_not_a_failure() -> None:
@@ -53,7 +54,7 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("torchrl")
     rows = ["ours_vector_1024", "ours_sb3_1024", "ours_torchrl_step_1024", "ours_torchrl_collector_1024", "ours_torchrl_rollout_1024",
-            "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
+            "ours_torchrl_rollout_out_1024", "ours_torchrl_collector_same_1024", "ours_torchrl_fresh_1024", "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
     r, results = _run_rows(tmp_path, 0.3, rows)
     assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
     # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
@@ -61,6 +62,9 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     assert lines["ours FormationSB3VecEnv × 1024, random"].endswith("| ours VectorEnv × 1024, random |")
     assert lines["ours one world of 10,000 robots (cooperative, AVF acting), 2 threads"].endswith(
         "| ours one world of 10,000 robots (cooperative, AVF acting), 1 thread |")
+    assert lines["ours FormationTorchRLEnv × 1024, rollout(16, out=last trajectory), random"].endswith("| ours VectorEnv × 1024, random |")
+    assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch, return_same_td=True), random"].endswith(
+        "| ours VectorEnv × 1024, random |")
     assert lines["ours FormationTorchRLEnv × 1024, rollout(16), random, THP_MEM_ALLOC_ENABLE=1"].endswith(
         "| ours FormationTorchRLEnv × 1024, rollout(16), random |")
     # Each row ran under its own settings.
@@ -91,7 +95,7 @@ def _shown(page: str, marker: str) -> list[str]:
 def test_the_performance_page_shows_the_saved_runs() -> None:
     """docs/performance.md's tables are the committed runs, rendered by their scripts."""
     page = (ROOT / "docs" / "performance.md").read_text()
-    for saved in ("compare.json", "compare_large_worlds.json"):
+    for saved in ("compare.json", "compare_large_worlds.json", "compare_trajectories.json"):
         r = _run("--from-json", str(ROOT / "benchmarks" / "results" / saved))
         assert r.returncode == 0, r.stderr
         assert _shown(page, f"compare: benchmarks/results/{saved}") == [line for line in r.stdout.splitlines() if line.startswith("|")]
