@@ -251,63 +251,6 @@ def test_torchrl_step_and_maybe_reset_is_torchrl_s_generic_path(desync_text: str
     assert partial >= 10 and dead >= 100, (partial, dead)
 
 
-def test_torchrl_rollout_is_torchrl_s_rollout(desync_text: str) -> None:
-    """`rollout(break_when_any_done=False)` runs fused (the native call writes into the
-    preallocated trajectory) and returns TorchRL's own rollout, key for key and bit for
-    bit: chunks of 1 to 60 steps going on from each other, into a reused `out` and
-    from a reset, over worlds that end at different steps, broken robots, a key the
-    policy writes and one it does not."""
-    pytest.importorskip("torchrl")
-    import torch
-    from torchrl.envs import EnvBase
-
-    from formation_env.envs.torchrl_env import FormationTorchRLEnv
-
-    sc = fe.Scenario.from_toml(desync_text)
-    b = 6
-    fused, generic = FormationTorchRLEnv(b, sc, "residual"), FormationTorchRLEnv(b, sc, "residual")
-    fused.set_seed(4)
-    generic.set_seed(4)
-
-    def policy():
-        rng, calls = torch.Generator().manual_seed(1), [0]
-
-        def act(td):
-            calls[0] += 1
-            td.set(("robot", "action"), (0.3 * torch.randn(b, fused.n_robots, 2, generator=rng)).clamp(-1, 1))
-            return td.set("logits", torch.full((b, 3), float(calls[0])))
-
-        return act
-
-    p_f, p_g = policy(), policy()
-    td_f, td_g = fused.reset(), generic.reset()
-    for td in (td_f, td_g):  # a key no policy writes: carried on, zero where a world restarts
-        td.set("tag", torch.arange(1.0, b + 1).unsqueeze(-1))
-    out_f = out_g = None
-    partial = dead = 0
-    for i, steps in enumerate((7, 1, 2, 30, 30, 60, 60, 7, 30)):
-        reuse = i in (4, 6)  # into the previous trajectory of as many steps
-        kw = {"auto_reset": i == 7, "break_when_any_done": False}
-        r_f = fused.rollout(steps, p_f, tensordict=td_f, out=out_f if reuse else None, **kw)
-        r_g = EnvBase.rollout(generic, steps, p_g, tensordict=td_g, out=out_g if reuse else None, **kw)
-        assert r_f.batch_size == (b, steps) and r_f.names == r_g.names == [None, "time"]
-        kf, kg = set(r_f.keys(True, True)), set(r_g.keys(True, True))
-        assert kf == kg, (i, kf ^ kg)
-        for k in kf:
-            assert same(r_f[k].numpy(), r_g[k].numpy()), (i, k)
-        if reuse:
-            assert r_f is out_f
-        out_f, out_g = r_f, r_g
-        td_f, td_g = fused.step_mdp(r_f[..., -1]), generic.step_mdp(r_g[..., -1])
-        done = r_f["next", "done"].squeeze(-1)
-        partial += int((done.any(0) & ~done.all(0)).sum())
-        dead += int((~r_f["next", "robot", "mask"]).any(-1).sum())
-    assert fused._rollout_buffers is not None  # the fused loop ran
-    assert partial >= 5 and dead >= 50 and not r_f["tag"].all(), (partial, dead)
-    with pytest.raises(ValueError, match="out"):
-        fused.rollout(7, p_f, break_when_any_done=False, out=out_f)  # a 30-step out for 7 steps
-
-
 def test_torchrl_bad_actions_name_the_argument_and_leave_the_env_usable() -> None:
     """A NaN action in `step_and_maybe_reset` (the fused path) raises an error naming the
     world, and no world moved: the next good step equals a fresh env's."""

@@ -123,19 +123,6 @@ def test_sb3_infos_need_autoreset_and_outputs_are_checked() -> None:
     assert np.array_equal(b.states(), before), "a bad output buffer is found before the step"
     with pytest.raises(Exception, match="obs: must be a C-contiguous"):
         b.step(a, False, np.asfortranarray(np.zeros(bufs[0].shape, np.float32)), *bufs[1:])
-    # Trajectory rows (steps=): a step past the trajectory's end, and B-row buffers for a
-    # trajectory, are named errors found before the step.
-    traj = np.zeros((2, 3, *bufs[0].shape[1:]), np.float32)
-    with pytest.raises(Exception, match="steps"):
-        b.step(a, False, traj, *bufs[1:], steps=(3, 3, None))
-    with pytest.raises(Exception, match="obs: expected"):
-        b.step(a, False, *bufs, steps=(3, 1, None))
-    assert np.array_equal(b.states(), before)
-    twin = type(b).from_bytes(b.to_bytes())
-    b.step(a, False, traj, *bufs[1:], steps=(3, 1, None))
-    flat = np.zeros_like(bufs[0])
-    twin.step(a, False, flat, *bufs[1:])
-    assert np.array_equal(traj[:, 1], flat) and not traj[:, 0].any() and not traj[:, 2].any()
     lean = fe.FormationSB3VecEnv(2, "shape", "acceleration")
     lean.reset()
     lean.step(a)

@@ -17,20 +17,17 @@ try:
     from tensordict import TensorDict, TensorDictBase
     from torchrl.data import Bounded, Categorical, Composite, Unbounded
     from torchrl.envs import EnvBase
-    from torchrl.envs.utils import _make_compatible_policy
 except ImportError as e:  # pragma: no cover - exercised without the extra
     raise ImportError(f"FormationTorchRLEnv needs torchrl and tensordict ({e.name} is missing): pip install 'formation-env[train]'") from e
 
 from formation_env._core import OBS_LIMIT, Batch, Scenario, episode_keys
 from formation_env.envs import spec as S
-from formation_env.envs.torchrl_rollout import big_keys, fused_rollout
 
 GROUP = "robot"
 #: The episode statistics of `info["episode_metrics"]`, as float32 entries (flags 0/1) of
 #: the output's "episode_metrics": a world's values on the step that ends its episode,
 #: NaN on every other step.
 EPISODE_KEYS = tuple(episode_keys())
-_FUSED_ROLLOUT_ARGS = {"break_when_any_done", "auto_reset", "tensordict", "out", "trust_policy", "return_contiguous"}
 
 
 class FormationTorchRLEnv(EnvBase):
@@ -62,7 +59,6 @@ class FormationTorchRLEnv(EnvBase):
         self._streams: list[int | None] = [None] * b
         self._seeded = self._seed_pending = False
         self._metrics = bool(options.get("episode_metrics", True))
-        self._rollout_buffers = None  # the fused rollout's reused outputs, made on first use
         dev = self.device
         flag = lambda *shape: Categorical(2, shape=torch.Size(shape), dtype=torch.bool, device=dev)  # noqa: E731
         self.observation_spec = Composite(
@@ -195,37 +191,6 @@ class FormationTorchRLEnv(EnvBase):
             tensordict_.set("_reset", mask)
             tensordict_ = self._reset_proc_data(tensordict_, reset_td)
         return tensordict, tensordict_
-
-    def rollout(self, max_steps: int, policy: Any = None, callback: Any = None, **kwargs: Any) -> TensorDictBase:
-        """TorchRL's ``rollout``. With ``break_when_any_done=False`` (what training loops
-        pass) and no callback it runs fused: each step's native call writes into one
-        preallocated (B, ``max_steps``) trajectory (or ``out``), with the values TorchRL's
-        own loop and stack give, and no tensordict built per step."""
-        out = kwargs.get("out")
-        # Any other argument at a non-default value (a callback, actions, set_truncated,
-        # devices, ...) or an `out` the native call cannot write into takes TorchRL's loop.
-        fused = (
-            callback is None
-            and kwargs.get("break_when_any_done") is False
-            and max_steps >= 1
-            and self.device.type == "cpu"
-            and not any(v for k, v in kwargs.items() if k not in _FUSED_ROLLOUT_ARGS)
-            and (out is None or all(k in out.keys(True, True) and out.get(k).is_contiguous() for k in big_keys(GROUP)))
-        )
-        if not fused:
-            return super().rollout(max_steps, policy, callback, **kwargs)
-        if policy is None:
-            policy = self.rand_action
-        else:
-            policy = _make_compatible_policy(policy, self.observation_spec, env=self, fast_wrap=True, trust_policy=kwargs.get("trust_policy", False))
-        td = kwargs.get("tensordict")
-        if kwargs.get("auto_reset", True):
-            td = self.reset(td)
-        elif td is None:
-            raise RuntimeError("tensordict must be provided when auto_reset is False")
-        else:
-            td = self.maybe_reset(td)
-        return fused_rollout(self, td, max_steps, policy, out)
 
     def _restarts_in_step(self, tensordict: TensorDictBase) -> bool:
         """Whether the step may restart worlds itself: not when a seed waits for the next

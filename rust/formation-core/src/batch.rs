@@ -35,42 +35,6 @@ pub struct BatchOut<'a> {
     /// B × S: the states of the tasks reset in the step, before their reset (the
     /// episode's last, as `final_obs`), when given; written only where `reset`.
     pub final_state: Option<&'a mut [f32]>,
-    /// Rows of B × T trajectories instead of B rows; None: the layouts above.
-    pub steps: Option<Steps>,
-}
-
-/// `obs` and `state` as B × `len` × row trajectories written at step `obs_at`; with
-/// `final_at`, `final_obs` and `final_state` too, written at that step for every task
-/// (the values before any reset), else as in [`BatchOut`]. One step of a (B, T)
-/// trajectory is then written in place, with no copy out of B-row buffers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Steps {
-    pub len: usize,
-    pub obs_at: usize,
-    pub final_at: Option<usize>,
-}
-
-/// Where task k's row of a buffer lies: `k * span + offset`, `width` values.
-#[derive(Clone, Copy)]
-struct Rows {
-    span: usize,
-    offset: usize,
-    width: usize,
-}
-
-impl Rows {
-    fn flat(width: usize) -> Self {
-        Self { span: width, offset: 0, width }
-    }
-
-    fn at(width: usize, len: usize, step: usize) -> Self {
-        Self { span: len * width, offset: step * width, width }
-    }
-
-    fn of(self, k: usize) -> std::ops::Range<usize> {
-        let start = k * self.span + self.offset;
-        start..start + self.width
-    }
 }
 
 /// Owned output buffers sized for a batch, for Rust callers (the Python bindings write
@@ -125,7 +89,6 @@ impl BatchBuffers {
             reset: &mut self.reset,
             state: Some(&mut self.state),
             final_state: Some(&mut self.final_state),
-            steps: None,
         }
     }
 }
@@ -242,31 +205,14 @@ impl Batch {
         let n = self.task0().n_robots();
         let od = n * self.task0().obs_dim();
         let sd = self.task0().state_dim();
-        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state, steps } = out;
-        let (obs_rows, final_rows, state_at, final_at) = match steps {
-            None => (Rows::flat(od), Rows::flat(od), None, None),
-            Some(Steps { len, obs_at, final_at }) => {
-                if obs_at >= len || final_at.is_some_and(|f| f >= len) {
-                    return Err(CoreError::action("steps", format!("steps {obs_at} and {final_at:?} must be below the trajectory's length {len}")));
-                }
-                let final_rows = final_at.map_or(Rows::flat(od), |f| Rows::at(od, len, f));
-                (Rows::at(od, len, obs_at), final_rows, Some((len, obs_at)), final_at.map(|f| (len, f)))
-            }
-        };
-        // With `final_at` every task's values before any reset go to the final rows.
-        let final_always = final_at.is_some();
-        for (name, buf, rows) in [("obs", &*obs, obs_rows), ("final_obs", &*final_obs, final_rows)] {
-            if buf.len() != b * rows.span {
-                return Err(CoreError::action(name, format!("expected {} values, got {}", b * rows.span, buf.len())));
-            }
-        }
+        let BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state } = out;
         if self.no_state.len() != 2 * b {
             self.no_state.resize(2 * b, 0.0); // once, after a restore
         }
         // Without state rows each task gets one unread stand-in value.
         let (no_state, no_final) = self.no_state.split_at_mut(b);
-        let (want_state, state, state_rows) = state_buffer("state", state, no_state, b, sd, state_at)?;
-        let (want_final, final_state, final_state_rows) = state_buffer("final_state", final_state, no_final, b, sd, final_at)?;
+        let (want_state, state, sw) = state_rows("state", state, no_state, b, sd)?;
+        let (want_final, final_state, fw) = state_rows("final_state", final_state, no_final, b, sd)?;
         // Runs of tasks stepped in order on one thread, so that each can prefetch the
         // next one's state (scattered over the heap; the cache misses of a large batch).
         let run = if parallel { (b / (RUNS_PER_THREAD * rayon::current_num_threads())).clamp(1, MAX_RUN) } else { b };
@@ -287,36 +233,29 @@ impl Batch {
                 (out.reward[k], out.terminated[k], out.truncated[k], out.success[k]) = (r.reward, r.terminated, r.truncated, r.success);
                 out.reset[k] = autoreset && (r.terminated || r.truncated);
                 if out.reset[k] {
-                    t.observe(&mut out.final_obs[final_rows.of(k)]);
+                    t.observe(&mut out.final_obs[row(od)]);
                     if let Some(s) = final_state.as_deref_mut() {
-                        t.state(&mut s[final_state_rows.of(k)]);
+                        t.state(&mut s[row(sd)]);
                     }
                     t.reset().map_err(|e| with_env(e, i))?;
                 }
-                t.observe(&mut out.obs[obs_rows.of(k)]);
+                t.observe(&mut out.obs[row(od)]);
                 if let Some(s) = state.as_deref_mut() {
-                    t.state(&mut s[state_rows.of(k)]);
-                }
-                if final_always && !out.reset[k] {
-                    // Not reset: the values before any reset are the ones just written.
-                    out.final_obs[final_rows.of(k)].copy_from_slice(&out.obs[obs_rows.of(k)]);
-                    if let Some(f) = final_state.as_deref_mut() {
-                        t.state(&mut f[final_state_rows.of(k)]);
-                    }
+                    t.state(&mut s[row(sd)]);
                 }
             }
             Ok(())
         };
         if !parallel {
             let (state, final_state) = (want_state.then_some(state), want_final.then_some(final_state));
-            let out = BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state, steps };
+            let out = BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state };
             return step_run(0, &mut self.tasks, actions, out);
         }
         self.tasks
             .par_chunks_mut(run)
             .zip(actions.par_chunks(run * a.max(1)))
-            .zip(obs.par_chunks_mut(run * obs_rows.span))
-            .zip(final_obs.par_chunks_mut(run * final_rows.span))
+            .zip(obs.par_chunks_mut(run * od))
+            .zip(final_obs.par_chunks_mut(run * od))
             .zip(agent_reward.par_chunks_mut(run * n))
             .zip(alive.par_chunks_mut(run * n))
             .zip(terms.par_chunks_mut(run * 5))
@@ -325,8 +264,8 @@ impl Batch {
             .zip(truncated.par_chunks_mut(run))
             .zip(success.par_chunks_mut(run))
             .zip(reset.par_chunks_mut(run))
-            .zip(state.par_chunks_mut(run * state_rows.span))
-            .zip(final_state.par_chunks_mut(run * final_state_rows.span))
+            .zip(state.par_chunks_mut(run * sw))
+            .zip(final_state.par_chunks_mut(run * fw))
             .enumerate()
             .try_for_each(
                 |(
@@ -337,7 +276,7 @@ impl Batch {
                     ),
                 )| {
                     let (state, final_state) = (want_state.then_some(state), want_final.then_some(final_state));
-                    let out = BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state, steps };
+                    let out = BatchOut { obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, state, final_state };
                     step_run(c, ts, act, out)
                 },
             )
@@ -378,21 +317,11 @@ pub fn agent_done_flags(alive: &[bool], terminated: &[bool], truncated: &[bool],
 
 /// A step's rows of S-value states: the caller's buffer (checked for B × S values) or,
 /// when not asked for, one unread stand-in value per task. Returns (given, rows, width).
-/// The state rows of a step: the given buffer (B × S, or B × `len` × S written at step
-/// `at`) or, when none is given, one unread stand-in value per task.
-fn state_buffer<'a>(
-    name: &str,
-    given: Option<&'a mut [f32]>,
-    stand_in: &'a mut [f32],
-    b: usize,
-    sd: usize,
-    steps: Option<(usize, usize)>,
-) -> Result<(bool, &'a mut [f32], Rows)> {
-    let rows = steps.map_or(Rows::flat(sd), |(len, at)| Rows::at(sd, len, at));
+fn state_rows<'a>(name: &str, given: Option<&'a mut [f32]>, stand_in: &'a mut [f32], b: usize, sd: usize) -> Result<(bool, &'a mut [f32], usize)> {
     match given {
-        Some(s) if s.len() == b * rows.span => Ok((true, s, rows)),
-        Some(s) => Err(CoreError::action(name, format!("expected {} values ({b} envs × {}), got {}", b * rows.span, rows.span, s.len()))),
-        None => Ok((false, stand_in, Rows::flat(1))),
+        Some(s) if s.len() == b * sd => Ok((true, s, sd)),
+        Some(s) => Err(CoreError::action(name, format!("expected {} values ({b} envs × {sd}), got {}", b * sd, s.len()))),
+        None => Ok((false, stand_in, 1)),
     }
 }
 
@@ -541,59 +470,6 @@ mod tests {
                 two.install(|| t.observe(&mut got));
                 assert!(got == want, "alone, step {step} world {i}");
             }
-        }
-    }
-
-    /// Steps written into (B, T) trajectories (`Steps`) hold what B-row buffers get, on
-    /// two threads (37 tasks in runs) and on one (6 tasks): `obs` and `state` at
-    /// `obs_at`, the values before any reset at `final_at` for every task, and no other
-    /// step's rows touched; out-of-range steps are an error naming `steps`.
-    #[test]
-    fn steps_write_trajectory_rows_in_place() {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        for (b, robots) in [(37, 9), (6, 5)] {
-            let cfg = shape_family(robots, Some(6));
-            let (mut flat, mut traj) = (Batch::new(cfg.clone(), b).unwrap(), Batch::new(cfg, b).unwrap());
-            let (od, sd, a) = (flat.tasks[0].n_robots() * flat.tasks[0].obs_dim(), flat.tasks[0].state_dim(), flat.action_len());
-            let len = 9;
-            let mut bufs = BatchBuffers::new(&flat);
-            let mut other = BatchBuffers::new(&traj);
-            let seeds: Vec<_> = (0..b as u64).map(Some).collect();
-            pool.install(|| flat.reset(Some(&seeds), None, &mut bufs.obs)).unwrap();
-            pool.install(|| traj.reset(Some(&seeds), None, &mut other.obs)).unwrap();
-            let (mut obs_t, mut fin_t) = (vec![f32::NAN; b * len * od], vec![f32::NAN; b * len * od]);
-            let (mut st_t, mut fst_t) = (vec![f32::NAN; b * len * sd], vec![f32::NAN; b * len * sd]);
-            let mut resets = 0;
-            for step in 0..len - 1 {
-                let act: Vec<f32> = (0..a * b).map(|k| (((k * 5 + step * 11) % 13) as f32 / 6.0) - 1.0).collect();
-                pool.install(|| flat.step(&act, true, bufs.out())).unwrap();
-                let out = BatchOut {
-                    obs: &mut obs_t,
-                    final_obs: &mut fin_t,
-                    state: Some(&mut st_t),
-                    final_state: Some(&mut fst_t),
-                    steps: Some(Steps { len, obs_at: step + 1, final_at: Some(step) }),
-                    ..other.out()
-                };
-                pool.install(|| traj.step(&act, true, out)).unwrap();
-                for k in 0..b {
-                    let r = bufs.reset[k];
-                    resets += usize::from(r);
-                    let at = |w: usize, t: usize| (k * len + t) * w..(k * len + t + 1) * w;
-                    assert_eq!(obs_t[at(od, step + 1)], bufs.obs[k * od..(k + 1) * od], "obs, step {step} env {k}");
-                    assert_eq!(st_t[at(sd, step + 1)], bufs.state[k * sd..(k + 1) * sd], "state, step {step} env {k}");
-                    let (fo, fs) = if r { (&bufs.final_obs, &bufs.final_state) } else { (&bufs.obs, &bufs.state) };
-                    assert_eq!(fin_t[at(od, step)], fo[k * od..(k + 1) * od], "final obs, step {step} env {k}");
-                    assert_eq!(fst_t[at(sd, step)], fs[k * sd..(k + 1) * sd], "final state, step {step} env {k}");
-                    assert!(obs_t[at(od, step + 2).start..].iter().take(od).all(|v| v.is_nan()) || step + 2 == len);
-                    assert!(fin_t[at(od, step + 1)].iter().all(|v| v.is_nan()), "a later step's final row was written");
-                }
-            }
-            assert!(resets > 0);
-            let act = vec![0.0f32; a * b];
-            let bad = BatchOut { obs: &mut obs_t, final_obs: &mut fin_t, steps: Some(Steps { len, obs_at: len, final_at: None }), ..other.out() };
-            let err = traj.step(&act, true, bad).unwrap_err().to_string();
-            assert!(err.contains("steps"), "{err}");
         }
     }
 }

@@ -2,15 +2,12 @@
 //! of `FormationVectorEnv`, the SB3 adapter and the batched PettingZoo env). Outputs go
 //! into numpy buffers the caller allocates once.
 
-use numpy::{
-    PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3, PyReadwriteArrayDyn,
-    PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyList};
 
 use formation_core::CoreError;
-use formation_core::batch::{AgentDone, Batch, BatchOut, Steps, agent_done_flags};
+use formation_core::batch::{AgentDone, Batch, BatchOut, agent_done_flags};
 use formation_core::render::Renderer;
 use formation_core::task::{ActionMode, EpisodeStats};
 
@@ -85,18 +82,15 @@ impl PyBatch {
     /// (B, N): the world truncated and the robot not terminated; done (B, N): either; and
     /// the worlds' done (B,)), and with `sb3_infos` the list of stable-baselines3 info
     /// dicts (returned; else None), the reward terms in them with `info_terms`.
-    /// `steps=(T, obs_at, final_at)`: `obs` and `state` are (B, T, ...) trajectories
-    /// written at step `obs_at`, and with `final_at` (else None) `final_obs` and
-    /// `final_state` too, at that step for every env (the values before any reset).
-    #[pyo3(signature = (actions, autoreset, obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, *, state = None, final_state = None, episodes = None, agent_done = None, sb3_infos = false, info_terms = true, steps = None))]
+    #[pyo3(signature = (actions, autoreset, obs, final_obs, reward, agent_reward, alive, terms, terminated, truncated, success, reset, *, state = None, final_state = None, episodes = None, agent_done = None, sb3_infos = false, info_terms = true))]
     #[allow(clippy::too_many_arguments)]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
         autoreset: bool,
-        mut obs: PyReadwriteArrayDyn<'py, f32>,
-        mut final_obs: PyReadwriteArrayDyn<'py, f32>,
+        mut obs: PyReadwriteArray3<'py, f32>,
+        mut final_obs: PyReadwriteArray3<'py, f32>,
         mut reward: PyReadwriteArray1<'py, f64>,
         mut agent_reward: PyReadwriteArray2<'py, f32>,
         mut alive: PyReadwriteArray2<'py, bool>,
@@ -105,13 +99,12 @@ impl PyBatch {
         mut truncated: PyReadwriteArray1<'py, bool>,
         mut success: PyReadwriteArray1<'py, bool>,
         mut reset: PyReadwriteArray1<'py, bool>,
-        state: Option<PyReadwriteArrayDyn<'py, f32>>,
-        final_state: Option<PyReadwriteArrayDyn<'py, f32>>,
+        state: Option<PyReadwriteArray2<'py, f32>>,
+        final_state: Option<PyReadwriteArray2<'py, f32>>,
         episodes: Option<PyReadwriteArray2<'py, f32>>,
         agent_done: Option<AgentDoneArrays<'py>>,
         sb3_infos: bool,
         info_terms: bool,
-        steps: Option<(usize, usize, Option<usize>)>,
     ) -> PyResult<Option<Bound<'py, PyList>>> {
         guard(|| {
             let (b, n, d) = (self.batch.len(), self.n_robots(), self.obs_dim());
@@ -123,14 +116,8 @@ impl PyBatch {
             read_f32("actions", actions, &dims, &mut self.buf)?;
             let (mut state, mut final_state, mut episodes) = (state, final_state, episodes);
             let sd = self.state_dim();
-            if sb3_infos && steps.is_some() {
-                return Err(to_py(CoreError::bad_value("steps", "given", "must be None with sb3_infos=True")));
-            }
-            let steps = steps.map(|(len, obs_at, final_at)| Steps { len, obs_at, final_at });
-            // Rows a buffer holds per env: one, or T of a (B, T, ...) trajectory.
-            let (per_obs, per_final) = steps.map_or((1, 1), |s| (s.len, if s.final_at.is_some() { s.len } else { 1 }));
-            let state = state.as_mut().map(|s| slice_mut("state", s, b * per_obs * sd)).transpose()?;
-            let final_state = final_state.as_mut().map(|s| slice_mut("final_state", s, b * per_final * sd)).transpose()?;
+            let state = state.as_mut().map(|s| slice_mut("state", s, b * sd)).transpose()?;
+            let final_state = final_state.as_mut().map(|s| slice_mut("final_state", s, b * sd)).transpose()?;
             let episodes = match episodes.as_mut() {
                 Some(e) => Some(slice_mut("episodes", e, b * EpisodeStats::NAMES.len())?),
                 None => None,
@@ -147,8 +134,8 @@ impl PyBatch {
                 None => None,
             };
             let out = BatchOut {
-                obs: slice_mut("obs", &mut obs, b * per_obs * n * d)?,
-                final_obs: slice_mut("final_obs", &mut final_obs, b * per_final * n * d)?,
+                obs: slice_mut("obs", &mut obs, b * n * d)?,
+                final_obs: slice_mut("final_obs", &mut final_obs, b * n * d)?,
                 reward: slice_mut("reward", &mut reward, b)?,
                 agent_reward: slice_mut("agent_reward", &mut agent_reward, b * n)?,
                 alive: slice_mut("alive", &mut alive, b * n)?,
@@ -159,7 +146,6 @@ impl PyBatch {
                 reset: slice_mut("reset", &mut reset, b)?,
                 state,
                 final_state,
-                steps,
             };
             let (batch, acts) = (&mut self.batch, &self.buf);
             py.detach(|| batch.step(acts, autoreset, out)).map_err(to_py)?;
