@@ -53,8 +53,8 @@ def test_a_missing_simulator_is_a_skip_not_a_failure() -> None:
 def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("torchrl")
-    rows = ["ours_vector_1024", "ours_sb3_1024", "ours_torchrl_step_1024", "ours_torchrl_collector_1024", "ours_torchrl_rollout_1024",
-            "ours_torchrl_rollout_out_1024", "ours_torchrl_collector_same_1024", "ours_torchrl_fresh_1024", "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
+    torchrl = [f"ours_torchrl_{how}_1024" for how in ("step", "collector", "rollout", "rollout_out", "collector_same", "fresh")]
+    rows = ["ours_vector_1024", "ours_sb3_1024", *torchrl, "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
     r, results = _run_rows(tmp_path, 0.3, rows)
     assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
     # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
