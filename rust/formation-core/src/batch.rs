@@ -376,10 +376,11 @@ mod tests {
         }
     }
 
-    /// A batch (metrics off) follows the same trajectories as single tasks (metrics on), global
-    /// states and the final observations and states of reset tasks included, across autoresets of a randomized family: on two threads 37 tasks of 9 robots step
-    /// in runs of 4 (the last one short), each prefetching the next; 6 tasks of 5 robots
-    /// step on the calling thread.
+    /// A batch (metrics off) follows the same trajectories as single tasks (metrics on),
+    /// global states and the final observations and states of reset tasks included,
+    /// across autoresets of a randomized family: on two threads 37 tasks of 9 robots
+    /// step in runs of 4 (the last one short), each prefetching the next; 6 tasks of 5
+    /// robots step on the calling thread.
     #[test]
     fn batch_equals_single_tasks_with_metrics() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
