@@ -23,8 +23,9 @@ The trainers' doors are measured against our native batch of the same size: the 
 `Collector` (16 steps per call, default settings; again with the trajectory memory
 reused: `rollout(..., out=)` the previous trajectory, `Collector(return_same_td=True)`;
 a row that only allocates and writes fresh memory the size of one rollout's trajectory;
-and `rollout` with torch's allocator on transparent huge pages,
-`THP_MEM_ALLOC_ENABLE=1`, against the row without),
+`rollout` with torch's allocator on transparent huge pages, `THP_MEM_ALLOC_ENABLE=1`,
+and `rollout` and `Collector` with glibc's malloc keeping freed memory (`HEAP_TUNABLES`),
+each against the row without),
 and the PettingZoo parallel env against one `gym.make` env. Large worlds (run only when
 named): one world of N robots (the cooperative family, AVF acting) on 1 and on 2 threads
 (`RAYON_NUM_THREADS`), each against its 1-thread row.
@@ -164,6 +165,12 @@ def _ours_sb3(n_envs: int) -> tuple[Callable[[int], int], int, int]:
 
 
 T_CHUNK = 16  # steps per rollout / collector batch
+
+# glibc's malloc never hands big blocks back to the kernel (no mmap, no trimming): a
+# trajectory freed is reused by the next without its page faults.
+HEAP_TUNABLES = "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295"
+# The environment each row of a suffix runs under.
+ROW_ENV = {"_thp": {"THP_MEM_ALLOC_ENABLE": "1"}, "_heap": {"GLIBC_TUNABLES": HEAP_TUNABLES}}
 
 
 def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int]:
@@ -308,12 +315,21 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         )
         for b in (1024, 4096)
     },
-    # torch's allocator with transparent huge pages (THP_MEM_ALLOC_ENABLE=1, set per row).
+    # torch's allocator with transparent huge pages, and glibc's malloc keeping what is
+    # freed (the settings of ROW_ENV, set per row).
     **{
         f"ours_torchrl_rollout_{b}_thp": (
             f"ours FormationTorchRLEnv × {b}, rollout({T_CHUNK}), random, THP_MEM_ALLOC_ENABLE=1",
             (lambda b=b: _ours_torchrl(b, "rollout")),
         )
+        for b in (1024, 4096)
+    },
+    **{
+        f"ours_torchrl_{how}_{b}_heap": (
+            f"ours FormationTorchRLEnv × {b}, {label}, random, glibc malloc keeping freed memory",
+            (lambda b=b, how=how: _ours_torchrl(b, how)),
+        )
+        for how, label in (("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
         for b in (1024, 4096)
     },
     **{
@@ -344,6 +360,7 @@ BASELINE = {
     **{f"ours_sb3_{b}": f"ours_vector_{b}" for b in (1024, 4096)},
     **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)},
     **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
+    **{f"ours_torchrl_{how}_{b}_heap": f"ours_torchrl_{how}_{b}" for how in ("rollout", "collector") for b in (1024, 4096)},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
 
@@ -356,7 +373,7 @@ def run_row(name: str, seconds: float) -> dict[str, Any]:
         return {"row": name, "skipped": f"not installed: {e.name or e}"}
     elapsed, env_steps = _timed(step, seconds, warmup=min(1.0, seconds / 3))
     rate = env_steps / elapsed
-    settings = {k: os.environ[k] for k in ("RAYON_NUM_THREADS", "THP_MEM_ALLOC_ENABLE") if k in os.environ}
+    settings = {k: os.environ[k] for k in ("RAYON_NUM_THREADS", "THP_MEM_ALLOC_ENABLE", "GLIBC_TUNABLES") if k in os.environ}
     return {"row": name, "env_steps_per_s": rate, "agent_steps_per_s": rate * agents, "seconds": elapsed, "env": settings}
 
 
@@ -399,8 +416,7 @@ def main() -> None:
         env = dict(os.environ)
         if name.startswith("ours_world_"):
             env["RAYON_NUM_THREADS"] = name.rsplit("_t", 1)[1]
-        if name.endswith("_thp"):
-            env["THP_MEM_ALLOC_ENABLE"] = "1"
+        env.update(next((e for suffix, e in ROW_ENV.items() if name.endswith(suffix)), {}))
         proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
         if proc.returncode != 0:
             return {"row": name, "failed": proc.stderr.strip().splitlines()[-1:]}

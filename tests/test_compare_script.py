@@ -54,7 +54,8 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("torchrl")
     torchrl = [f"ours_torchrl_{how}_1024" for how in ("step", "collector", "rollout", "rollout_out", "collector_same", "fresh")]
-    rows = ["ours_vector_1024", "ours_sb3_1024", *torchrl, "ours_torchrl_rollout_1024_thp", "ours_world_10000_t1", "ours_world_10000_t2"]
+    rows = ["ours_vector_1024", "ours_sb3_1024", *torchrl, "ours_torchrl_rollout_1024_thp", "ours_torchrl_collector_1024_heap",
+            "ours_world_10000_t1", "ours_world_10000_t2"]
     r, results = _run_rows(tmp_path, 0.3, rows)
     assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
     # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
@@ -71,6 +72,9 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     assert results["ours_world_10000_t2"]["env"] == {"RAYON_NUM_THREADS": "2"}
     assert results["ours_torchrl_rollout_1024_thp"]["env"]["THP_MEM_ALLOC_ENABLE"] == "1"
     assert "THP_MEM_ALLOC_ENABLE" not in results["ours_torchrl_rollout_1024"]["env"]
+    assert results["ours_torchrl_collector_1024_heap"]["env"] == {"GLIBC_TUNABLES": "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295"}
+    assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random, glibc malloc keeping freed memory"].endswith(
+        "| ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random |")
 
 
 def test_train_throughput_runs_both_trainers(tmp_path: Path) -> None:

@@ -238,8 +238,9 @@ impl Task {
         self.cfg.max_steps.map_or(d, |m| m.min(d))
     }
 
-    /// Prefetches this task's state ahead of its step in a batch ([`crate::prefetch`]).
-    pub(crate) fn prefetch(&self) {
+    /// Prefetches this task's state ahead of its step in a batch ([`crate::prefetch`]): a
+    /// hint that changes no result (public for `examples/step_parts.rs`).
+    pub fn prefetch(&self) {
         crate::prefetch::value(self);
         self.sim.prefetch();
         crate::prefetch::slice(&self.rewards.individual);
