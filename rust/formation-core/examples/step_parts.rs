@@ -9,7 +9,7 @@
 //! the observation rows' bytes, and the world alone under the controller "none".
 //!
 //! ```text
-//! cargo run --release -p formation-core --example step_parts -- [--family shape] [--worlds 4096] [--steps 60] [--small 16] [--rounds 3]
+//! cargo run --release -p formation-core --example step_parts -- [--family shape] [--robots N] [--worlds 4096] [--steps 60] [--small 16] [--rounds 3]
 //! ```
 
 use std::hint::black_box;
@@ -97,7 +97,13 @@ fn main() {
     let steps: usize = arg(&args, "--steps", 60);
     let small: usize = arg(&args, "--small", 16);
     let cfg = TaskConfig {
-        source: Source::Family { family, robots: family.default_robots(), split: Split::Train, profile: Default::default(), rules: Default::default() },
+        source: Source::Family {
+            family,
+            robots: arg(&args, "--robots", family.default_robots()),
+            split: Split::Train,
+            profile: Default::default(),
+            rules: Default::default(),
+        },
         action: ActionConfig::default(),
         obs: ObsConfig::default(),
         reward: RewardConfig::default(),

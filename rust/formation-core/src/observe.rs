@@ -139,6 +139,11 @@ struct Inputs<'a> {
 /// The most neighbours or obstacle points a row holds (`ObsConfig` validation).
 pub const MAX_SLOTS: usize = 64;
 
+/// The observation grid's cells are this many to the sensing radius: a robot's k nearest
+/// are looked for first within one cell (the 3 × 3 cells round it), which in a dense
+/// swarm holds them, and only then within the whole radius.
+const CELLS_PER_RADIUS: f64 = 3.0;
+
 /// `(key, index)` order: by key, ties by index (keys are never NaN here).
 #[inline]
 fn before(a: (f64, u32), b: (f64, u32)) -> bool {
@@ -185,6 +190,11 @@ impl Nearest {
         self.items[k] = e;
     }
 
+    /// Holds `cap` pairs.
+    fn is_full(&self) -> bool {
+        self.len == self.cap
+    }
+
     fn as_slice(&self) -> &[(f64, u32)] {
         &self.items[..self.len]
     }
@@ -226,7 +236,7 @@ impl Observer {
         let d = cfg.dim();
         let (n, m) = (world.n_robots(), world.spec.obstacles.len());
         debug_assert_eq!(out.len(), n * d);
-        self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius);
+        self.grid.rebuild(&world.est_pos, &world.alive, cfg.sensing_radius / CELLS_PER_RADIUS);
         let inputs = Inputs { cfg, world, diag, u_avf, time_frac, grid: &self.grid };
         if ParLists::worth(n) {
             jobs(out, d, |first, rows| {
@@ -306,7 +316,14 @@ impl RowScratch {
                 best.insert(d2, j);
             }
         } else {
-            grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
+            // k robots within one cell's radius are the k nearest of all: every robot not
+            // among them is farther. Else the whole sensing radius.
+            let near = cfg.sensing_radius / CELLS_PER_RADIUS;
+            grid.visit(&world.est_pos, &world.alive, i, near, |j, d2| best.insert(d2, j as u32));
+            if !best.is_full() {
+                best.clear(cfg.neighbours);
+                grid.visit(&world.est_pos, &world.alive, i, cfg.sensing_radius, |j, d2| best.insert(d2, j as u32));
+            }
         }
         for (slot, &(_, j)) in slots.chunks_exact_mut(NEIGHBOUR_DIM).zip(best.as_slice()) {
             let ([x, y], [vx, vy]) = (pair(world.est_pos[j as usize] - p, inv_l), pair(world.est_vel[j as usize] - v, inv_v));

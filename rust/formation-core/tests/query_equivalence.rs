@@ -238,3 +238,26 @@ fn observations_and_rewards_are_bit_identical_with_and_without_the_grids() {
         }
     }
 }
+
+/// The observation's k nearest neighbours through the grid (first within one cell, then
+/// the whole sensing radius) are those of a full scan, in a swarm where some robots have
+/// their k nearest close by (a dense block) and others do not (pairs spread apart round
+/// it, and robots with no neighbour in range at all).
+#[test]
+fn nearest_neighbours_of_dense_and_sparse_robots_equal_a_full_scan() {
+    let mut pos: Vec<String> = (0..256).map(|i| format!("[{}.0, {}.0]", 8 * (i % 16), 8 * (i / 16))).collect();
+    // Pairs 20 m apart, 70 m from the next pair: one neighbour within a cell, the rest beyond.
+    pos.extend((0..40).map(|i| format!("[{}.0, {}.0]", 300 + 70 * (i % 8), 90 * (i / 8))));
+    pos.extend((0..40).map(|i| format!("[{}.0, {}.0]", 300 + 70 * (i % 8), 20 + 90 * (i / 8))));
+    pos.extend((0..4).map(|i| format!("[{}.0, -400.0]", 200 * i)));
+    let text = format!(
+        "name = \"dense and sparse\"\nduration = 100.0\ncontroller = \"none\"\n[robots]\nradius = 1.5\npositions = [{}]\n[[targets]]\nstart = [0.0, 900.0]\n",
+        pos.join(", ")
+    );
+    let brute = run_task(&text, QueryMode::Brute, 20);
+    let auto = run_task(&text, QueryMode::Auto, 20);
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for k in 0..20 {
+        assert!(bits(&auto.0[k]) == bits(&brute.0[k]), "observation differs at step {k}");
+    }
+}
