@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::Diagnostics;
 use crate::world::World;
 use crate::world::grid::{BRUTE_FORCE_MAX, Grid, use_brute};
-use crate::world::lists::ParLists;
+use crate::world::lists::{ParLists, jobs};
 
 /// Swarms up to this size get the exact minimum pair distance (through the grid, with a
 /// full scan in a step where no pair is within `MIN_DISTANCE_RANGE`); larger ones only
@@ -54,6 +54,9 @@ pub struct Metrics {
     /// Jobs of a large world's pair scan.
     #[serde(skip)]
     par: ParLists,
+    /// A large world's per-robot obstacle clearances, computed in parallel jobs.
+    #[serde(skip)]
+    clearance: Vec<f64>,
     /// The last step's closest pair (∞: none seen), to size the next step's query.
     #[serde(default = "infinite")]
     step_min: f64,
@@ -94,6 +97,7 @@ impl Metrics {
             near: Vec::new(),
             grid: Grid::default(),
             par: ParLists::default(),
+            clearance: Vec::new(),
             step_min: f64::INFINITY,
         }
     }
@@ -263,20 +267,19 @@ impl Metrics {
 
     fn obstacles(&mut self, world: &World) {
         let r = world.spec.robot_radius;
-        for i in 0..world.n_robots() {
+        let n = world.n_robots();
+        // A large world's clearances in parallel jobs, then taken in robot order as below.
+        let parallel = ParLists::worth(n) && !world.spec.obstacles.is_empty();
+        if parallel {
+            self.clearance.resize(n, f64::INFINITY);
+            jobs(&mut self.clearance, 1, |first, cs| cs.iter_mut().enumerate().for_each(|(k, c)| *c = clearance(world, first + k)));
+        }
+        for i in 0..n {
             if !world.alive[i] {
                 self.penetrating[i] = false;
                 continue;
             }
-            let mut min_c = f64::INFINITY;
-            for (o, ob) in world.spec.obstacles.iter().enumerate() {
-                // Exact minimum: an obstacle whose bounding box is farther than the
-                // smallest clearance so far cannot lower it.
-                if world.beyond(o, world.pos[i], min_c) {
-                    continue;
-                }
-                min_c = min_c.min(ob.clearance(world.pos[i], world.t));
-            }
+            let min_c = if parallel { self.clearance[i] } else { clearance(world, i) };
             self.min_obstacle_clearance = self.min_obstacle_clearance.min(min_c);
             let pen = min_c < r;
             if pen && !self.penetrating[i] {
@@ -285,6 +288,20 @@ impl Metrics {
             self.penetrating[i] = pen;
         }
     }
+}
+
+/// Robot i's smallest clearance from any obstacle (∞: none).
+fn clearance(world: &World, i: usize) -> f64 {
+    let mut min_c = f64::INFINITY;
+    for (o, ob) in world.spec.obstacles.iter().enumerate() {
+        // Exact minimum: an obstacle whose bounding box is farther than the
+        // smallest clearance so far cannot lower it.
+        if world.beyond(o, world.pos[i], min_c) {
+            continue;
+        }
+        min_c = min_c.min(ob.clearance(world.pos[i], world.t));
+    }
+    min_c
 }
 
 #[cfg(test)]
@@ -305,6 +322,53 @@ mod tests {
             assert_eq!(two.install(|| crate::world::lists::ParLists::worth(n)), n >= 2048);
             two.install(|| pairs_equal_a_full_scan(n, steps));
         }
+    }
+
+    /// A large world's obstacle clearances, computed in parallel jobs on two threads, give
+    /// each robot's penetration flag, the onsets and the smallest clearance of a direct
+    /// computation, while robots move into and out of two obstacles and some break.
+    #[test]
+    fn obstacle_clearances_on_two_threads_equal_a_direct_computation() {
+        let n = 2100;
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        two.install(|| {
+            assert!(crate::world::lists::ParLists::worth(n));
+            let mut rng = ChaCha8Rng::seed_from_u64(3);
+            let start: Vec<String> = (0..n).map(|i| format!("[{}.0, {}.0]", 40 * (i % 50), 40 * (i / 50))).collect();
+            let text = format!(
+                "name = \"m\"\nduration = 100.0\ncontroller = \"none\"\n[robots]\nradius = 1.5\npositions = [{}]\n\
+                 [[obstacles]]\ncircle = {{ center = [-300.0, 0.0], radius = 10.0 }}\n[[obstacles]]\ncircle = {{ center = [-300.0, 400.0], radius = 10.0 }}\n",
+                start.join(", ")
+            );
+            let mut sim = Sim::from_toml(&text, None).unwrap();
+            let obstacles = sim.world.spec.obstacles.clone();
+            let (r, mut want_min, mut want_onsets, mut was) = (sim.world.spec.robot_radius, f64::INFINITY, 0u64, vec![false; n]);
+            for step in 0..8 {
+                // Robots scattered over the two circles (about a fifth of them inside).
+                let pos: Vec<Vec2> = (0..n)
+                    .map(|i| {
+                        let c = if i % 2 == 0 { Vec2::new(-300.0, 0.0) } else { Vec2::new(-300.0, 400.0) };
+                        c + Vec2::new(rng.random_range(-25.0..25.0), rng.random_range(-25.0..25.0))
+                    })
+                    .collect();
+                sim.world.pos.copy_from_slice(&pos);
+                sim.world.alive[(step * 13) % n] = step % 3 != 0;
+                sim.metrics.record(&sim.world, &sim.diag);
+                for i in 0..n {
+                    let c = obstacles.iter().map(|o| o.clearance(pos[i], sim.world.t)).fold(f64::INFINITY, f64::min);
+                    let pen = sim.world.alive[i] && c < r;
+                    if sim.world.alive[i] {
+                        want_min = want_min.min(c);
+                    }
+                    want_onsets += (pen && !was[i]) as u64;
+                    was[i] = pen;
+                }
+                assert_eq!(sim.metrics.penetrating, was, "step {step}");
+                assert_eq!(sim.metrics.obstacle_penetrations, want_onsets, "step {step}");
+                assert_eq!(sim.metrics.min_obstacle_clearance.to_bits(), want_min.to_bits(), "step {step}");
+            }
+            assert!(want_onsets > 0, "the test should see robots inside the obstacles");
+        });
     }
 
     fn pairs_equal_a_full_scan(n: usize, steps: usize) {

@@ -1,6 +1,6 @@
 //! A large world steps bit-identically on one thread and on two: every controller's
-//! per-robot laws, neighbour sets, observation rows and the metrics' pair scan run in
-//! parallel jobs above 2048 robots, and each robot's result reads only the shared state.
+//! per-robot laws, neighbour sets, observation rows and the metrics' pair scan and
+//! obstacle clearances run in parallel jobs above 2048 robots, and each robot's result reads only the shared state.
 
 #[path = "../benches/common/scenarios.rs"]
 mod scenarios;
@@ -11,7 +11,10 @@ use formation_core::{Action, Sim};
 /// Everything a step writes, printed exactly (`{:?}` of an f64 round-trips its bits).
 fn fingerprint(s: &Sim) -> String {
     let m = &s.metrics;
-    format!("{:?}|{:?}|{:?}|{:?}|{:?}|{}", s.world.pos, s.world.vel, s.world.applied_u, s.diag, m.min_robot_distance, m.robot_collisions)
+    format!(
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{}|{:?}|{}",
+        s.world.pos, s.world.vel, s.world.applied_u, s.diag, m.min_robot_distance, m.robot_collisions, m.min_obstacle_clearance, m.obstacle_penetrations
+    )
 }
 
 fn run(text: &str, threads: usize, steps: usize) -> Vec<String> {
