@@ -441,8 +441,9 @@ mod tests {
         assert_eq!((t, r, d, w), ([false, true, true, true], [true, false, false, false], [true; 4], [true, true]));
     }
 
-    /// A large world builds its observation rows on both threads, bit for bit as on one,
-    /// alone and as one of a batch (the batch's worlds and their rows both on the pool).
+    /// A large world builds its observation rows and rewards on both threads, bit for bit
+    /// as on one, alone and as one of a batch (the batch's worlds and their rows both on
+    /// the pool).
     #[test]
     fn large_worlds_observe_the_same_on_two_threads() {
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
@@ -464,9 +465,13 @@ mod tests {
             let act: Vec<f32> = (0..a * b).map(|k| (((k * 5 + step * 3) % 11) as f32 / 5.0) - 1.0).collect();
             two.install(|| batch.step(&act, true, bufs.out())).unwrap();
             for (i, t) in singles.iter_mut().enumerate() {
-                one.install(|| t.step(&act[i * a..(i + 1) * a])).unwrap();
+                let r = one.install(|| t.step(&act[i * a..(i + 1) * a])).unwrap();
                 one.install(|| t.observe(&mut want));
                 assert!(want == bufs.obs[i * n * d..(i + 1) * n * d], "step {step} world {i}");
+                let mut rewards = vec![0.0f32; n];
+                t.agent_rewards(&mut rewards);
+                assert!(rewards == bufs.agent_reward[i * n..(i + 1) * n], "rewards, step {step} world {i}");
+                assert_eq!((r.reward.to_bits(), t.rewards.terms()), (bufs.reward[i].to_bits(), bufs.terms[i * 5..(i + 1) * 5].try_into().unwrap()));
                 let mut got = vec![0.0f32; n * d];
                 two.install(|| t.observe(&mut got));
                 assert!(got == want, "alone, step {step} world {i}");

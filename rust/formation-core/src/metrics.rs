@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::Diagnostics;
 use crate::world::World;
 use crate::world::grid::{BRUTE_FORCE_MAX, Grid, use_brute};
-use crate::world::lists::{ParLists, jobs};
+use crate::world::lists::{ParLists, each_robot};
 
 /// Swarms up to this size get the exact minimum pair distance (through the grid, with a
 /// full scan in a step where no pair is within `MIN_DISTANCE_RANGE`); larger ones only
@@ -272,7 +272,7 @@ impl Metrics {
         let parallel = ParLists::worth(n) && !world.spec.obstacles.is_empty();
         if parallel {
             self.clearance.resize(n, f64::INFINITY);
-            jobs(&mut self.clearance, 1, |first, cs| cs.iter_mut().enumerate().for_each(|(k, c)| *c = clearance(world, first + k)));
+            each_robot(&mut self.clearance, |i| clearance(world, i));
         }
         for i in 0..n {
             if !world.alive[i] {

@@ -22,6 +22,7 @@ use crate::controller::Diagnostics;
 use crate::math::sqrt_below;
 use crate::world::World;
 use crate::world::grid::{BRUTE_FORCE_MAX, Grid, use_brute};
+use crate::world::lists::each_robot;
 
 pub const TERM_NAMES: [&str; 5] = ["tracking", "formation", "collision", "clearance", "effort"];
 pub const N_TEAM: usize = 2;
@@ -123,14 +124,12 @@ impl Rewards {
         let contact = 2.0 * r;
         let inv_a2 = 1.0 / (world.spec.limits.max_accel * world.spec.limits.max_accel);
         count_contacts(s, world, contact, counted);
-        let mut sum = [0.0; N_INDIVIDUAL];
-        let mut count = 0usize;
-        for i in 0..world.n_robots() {
+        let hits = &s.hits;
+        let row = |i: usize| {
             if !counted[i] {
-                self.individual[i] = [0.0; N_INDIVIDUAL];
-                continue;
+                return [0.0; N_INDIVIDUAL];
             }
-            let hits = if world.alive[i] { s.hits[i] } else { 0 };
+            let hits = if world.alive[i] { hits[i] } else { 0 };
             let mut near_obstacles = 0.0;
             // Obstacles farther than radius + margin add exactly +0 (bounding test).
             for o in world.obstacles_near(world.pos[i], r + cfg.safety_margin) {
@@ -138,8 +137,14 @@ impl Rewards {
                 near_obstacles += (1.0 - c / cfg.safety_margin).clamp(0.0, 2.0);
             }
             let effort = world.applied_u[i].norm_squared() * inv_a2;
-            let row = [-cfg.collision * hits as f64, -cfg.clearance * near_obstacles, -cfg.effort * effort];
-            self.individual[i] = row;
+            [-cfg.collision * hits as f64, -cfg.clearance * near_obstacles, -cfg.effort * effort]
+        };
+        let n = world.n_robots();
+        each_robot(&mut self.individual[..n], row);
+        // Summed in robot order on one thread: the same bits however the rows were built.
+        let mut sum = [0.0; N_INDIVIDUAL];
+        let mut count = 0usize;
+        for row in self.individual[..n].iter().zip(counted).filter_map(|(row, &c)| c.then_some(row)) {
             for k in 0..N_INDIVIDUAL {
                 sum[k] += row[k];
             }
@@ -177,9 +182,12 @@ fn count_contacts(s: &mut ContactScratch, world: &World, contact: f64, counted: 
         return;
     }
     s.grid.rebuild(pos, alive, contact);
-    for i in (0..n).filter(|&i| counted[i] && alive[i]) {
+    let grid = &s.grid;
+    each_robot(&mut s.hits, |i| {
         let mut h = 0;
-        s.grid.visit(pos, alive, i, contact, |_, d2| h += touching(d2) as u32);
-        s.hits[i] = h;
-    }
+        if counted[i] && alive[i] {
+            grid.visit(pos, alive, i, contact, |_, d2| h += touching(d2) as u32);
+        }
+        h
+    });
 }

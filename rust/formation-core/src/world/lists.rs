@@ -83,11 +83,15 @@ impl ParLists {
 /// `u[i] = law(i)` for every alive robot and zero for the others, in parallel jobs for a
 /// large world.
 pub fn per_robot(alive: &[bool], u: &mut [Vec2], law: impl Fn(usize) -> Vec2 + Sync) {
-    let one = |i: usize| if alive[i] { law(i) } else { Vec2::zeros() };
-    if ParLists::worth(u.len()) {
-        jobs(u, 1, |first, us| us.iter_mut().enumerate().for_each(|(k, x)| *x = one(first + k)));
+    each_robot(u, |i| if alive[i] { law(i) } else { Vec2::zeros() });
+}
+
+/// `out[i] = f(i)` for every robot i, in parallel jobs for a large world.
+pub fn each_robot<T: Send>(out: &mut [T], f: impl Fn(usize) -> T + Sync) {
+    if ParLists::worth(out.len()) {
+        jobs(out, 1, |first, rows| rows.iter_mut().enumerate().for_each(|(k, x)| *x = f(first + k)));
     } else {
-        u.iter_mut().enumerate().for_each(|(i, x)| *x = one(i));
+        out.iter_mut().enumerate().for_each(|(i, x)| *x = f(i));
     }
 }
 
