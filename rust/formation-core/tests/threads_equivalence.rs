@@ -1,6 +1,7 @@
 //! A large world steps bit-identically on one thread and on two: every controller's
 //! per-robot laws, neighbour sets, observation rows and the metrics' pair scan and
-//! obstacle clearances run in parallel jobs above 2048 robots, and each robot's result reads only the shared state.
+//! obstacle clearances run in parallel jobs above 2048 robots, and each robot's result
+//! reads only the shared state.
 
 #[path = "../benches/common/scenarios.rs"]
 mod scenarios;
