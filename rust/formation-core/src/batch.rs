@@ -449,13 +449,15 @@ mod tests {
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let cfg = shape_family(2100, None);
-        let (b, steps) = (2, 3);
+        // More worlds than threads: a thread waiting on one world's jobs may step another.
+        let (b, steps) = (6, 3);
         let mut batch = Batch::new(cfg.clone(), b).unwrap();
         let mut singles: Vec<Task> = (0..b).map(|_| Task::new(cfg.clone()).unwrap()).collect();
         let (n, d, a) = (batch.tasks[0].n_robots(), batch.tasks[0].obs_dim(), batch.action_len());
         assert!(n >= crate::world::lists::PARALLEL_MIN_ROBOTS);
         let mut bufs = BatchBuffers::new(&batch);
-        two.install(|| batch.reset(Some(&[Some(5), Some(6)]), None, &mut bufs.obs)).unwrap();
+        let seeds: Vec<Option<u64>> = (0..b as u64).map(|i| Some(5 + i)).collect();
+        two.install(|| batch.reset(Some(&seeds), None, &mut bufs.obs)).unwrap();
         let mut want = vec![0.0f32; n * d];
         for (i, t) in singles.iter_mut().enumerate() {
             t.seed(5 + i as u64);
@@ -470,7 +472,8 @@ mod tests {
                 assert!(want == bufs.obs[i * n * d..(i + 1) * n * d], "step {step} world {i}");
                 let mut rewards = vec![0.0f32; n];
                 t.agent_rewards(&mut rewards);
-                assert!(rewards == bufs.agent_reward[i * n..(i + 1) * n], "rewards, step {step} world {i}");
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert!(bits(&rewards) == bits(&bufs.agent_reward[i * n..(i + 1) * n]), "rewards, step {step} world {i}");
                 assert_eq!((r.reward.to_bits(), t.rewards.terms()), (bufs.reward[i].to_bits(), bufs.terms[i * 5..(i + 1) * 5].try_into().unwrap()));
                 let mut got = vec![0.0f32; n * d];
                 two.install(|| t.observe(&mut got));

@@ -22,6 +22,7 @@ pub mod render;
 pub mod render_text;
 pub mod reward;
 pub mod scenario;
+mod scratch;
 pub mod sim;
 pub mod task;
 pub mod world;

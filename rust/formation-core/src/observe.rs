@@ -121,7 +121,7 @@ impl RowScratch {
 
 thread_local! {
     /// One per thread, not per task: a batch's tasks share buffers that stay in cache.
-    static OBSERVER: Cell<Option<Box<Observer>>> = const { Cell::new(None) };
+    static OBSERVER: crate::scratch::Slot<Observer> = const { Cell::new(None) };
     /// A pool thread's row scratch while it builds rows of a large world (no job nests in it).
     static ROWS: RefCell<RowScratch> = RefCell::default();
 }
@@ -223,10 +223,7 @@ impl Observer {
     /// are built by jobs on the pool, and a thread waiting on them may be handed another
     /// world's step, which then finds an empty observer (and grows it) instead of a borrowed one.
     pub fn with<R>(f: impl FnOnce(&mut Observer) -> R) -> R {
-        let mut o = OBSERVER.take().unwrap_or_default();
-        let r = f(&mut o);
-        OBSERVER.set(Some(o));
-        r
+        crate::scratch::with(&OBSERVER, f)
     }
 
     /// Writes the N × D observation matrix into `out` (row-major). `u_avf` is read only

@@ -14,7 +14,7 @@
 //! individual terms; the single-agent reward is the team terms plus the mean of the
 //! individual terms over the robots alive at the start of the step.
 
-use std::cell::RefCell;
+use std::cell::Cell;
 
 use serde::{Deserialize, Serialize};
 
@@ -88,7 +88,7 @@ struct ContactScratch {
 }
 
 thread_local! {
-    static CONTACTS: RefCell<ContactScratch> = RefCell::default();
+    static CONTACTS: crate::scratch::Slot<ContactScratch> = const { Cell::new(None) };
 }
 
 impl Rewards {
@@ -114,7 +114,7 @@ impl Rewards {
 
     /// Computes the terms after a step; `counted` marks the robots alive before it.
     pub fn compute(&mut self, cfg: &RewardConfig, world: &World, diag: &Diagnostics, counted: &[bool]) {
-        CONTACTS.with_borrow_mut(|s| self.compute_in(s, cfg, world, diag, counted));
+        crate::scratch::with(&CONTACTS, |s| self.compute_in(s, cfg, world, diag, counted));
     }
 
     fn compute_in(&mut self, s: &mut ContactScratch, cfg: &RewardConfig, world: &World, diag: &Diagnostics, counted: &[bool]) {

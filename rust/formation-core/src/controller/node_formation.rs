@@ -5,7 +5,7 @@
 //! The same code runs on the sensed estimates, which makes it the noisy variant
 //! (3.32), (3.53) when the scenario has noise.
 
-use std::cell::RefCell;
+use std::cell::Cell;
 
 use serde::{Deserialize, Serialize};
 
@@ -134,7 +134,7 @@ struct Scratch {
 }
 
 thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::default();
+    static SCRATCH: crate::scratch::Slot<Scratch> = const { Cell::new(None) };
 }
 
 impl NodeFormation {
@@ -223,7 +223,7 @@ impl NodeFormation {
 
     /// Leader hand-over, nodes, goals, escapes and errors at the current state.
     fn refresh<G: NodeGains>(&mut self, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics, advance: bool) {
-        SCRATCH.with_borrow_mut(|s| self.refresh_in(s, world, gains, diag, advance));
+        crate::scratch::with(&SCRATCH, |s| self.refresh_in(s, world, gains, diag, advance));
     }
 
     fn refresh_in<G: NodeGains>(&mut self, s: &mut Scratch, world: &World, gains: RobotGains<'_, G>, diag: &mut Diagnostics, advance: bool) {
@@ -508,7 +508,7 @@ impl NodeFormation {
         u: &mut [Vec2],
         leader_force: impl Fn(&G, Vec2, &TargetView) -> Vec2,
     ) {
-        SCRATCH.with_borrow_mut(|s| self.control_in(&mut s.neighbours, world, gains, diag, u, leader_force));
+        crate::scratch::with(&SCRATCH, |s| self.control_in(&mut s.neighbours, world, gains, diag, u, leader_force));
     }
 
     fn control_in<G: NodeGains>(

@@ -9,7 +9,7 @@
 pub mod action;
 pub mod trail;
 
-use std::cell::RefCell;
+use std::cell::Cell;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -181,7 +181,7 @@ struct StepScratch {
 }
 
 thread_local! {
-    static STEP: RefCell<StepScratch> = RefCell::default();
+    static STEP: crate::scratch::Slot<StepScratch> = const { Cell::new(None) };
 }
 
 fn scenario_of(source: &Source, seed: u64) -> Result<ScenarioConfig> {
@@ -358,7 +358,7 @@ impl Task {
     /// `step` for an action `check` has accepted in this state.
     pub(crate) fn step_checked(&mut self, a: &[f32]) -> Result<StepResult> {
         debug_assert!(self.check(a).is_ok());
-        STEP.with_borrow_mut(|s| self.step_in(s, a))
+        crate::scratch::with(&STEP, |s| self.step_in(s, a))
     }
 
     fn step_in(&mut self, s: &mut StepScratch, a: &[f32]) -> Result<StepResult> {

@@ -79,7 +79,8 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// Rebuilds over the alive robots for queries of radius up to `cell`.
+    /// Rebuilds over the alive robots with cells of side `cell` (a query of radius r
+    /// visits the cells of the box p ± r).
     pub fn rebuild(&mut self, pos: &[Vec2], alive: &[bool], cell: f64) {
         self.n = pos.len();
         self.brute = use_brute(pos.len(), BRUTE_FORCE_MAX) || !(cell > 0.0 && cell.is_finite());
@@ -179,13 +180,14 @@ impl Grid {
         }
         let p = pos[i];
         let r2 = r * r;
-        let reach = if !(r > self.cell) { 1 } else { (r / self.cell).ceil() as isize };
-        let (cx, cy) = self.cell_xy(p);
-        let (cx, cy) = (cx as isize, cy as isize);
-        let (x0, x1) = ((cx - reach).max(0) as usize, (cx + reach).min(self.nx as isize - 1) as usize);
-        for gy in (cy - reach).max(0)..=(cy + reach).min(self.ny as isize - 1) {
+        // The cells of the box p ± r, r padded by a relative 1e-9 (far above the rounding
+        // of `|q - p|² <= r²`): `cell_xy` is monotonic in each coordinate, so every
+        // robot that passes the test lies in them, whatever the ratio of r to the cell.
+        let pad = Vec2::repeat(r.abs() * (1.0 + 1e-9));
+        let ((x0, y0), (x1, y1)) = (self.cell_xy(p - pad), self.cell_xy(p + pad));
+        for gy in y0..=y1 {
             // Cells x0..=x1 of a row are contiguous in `items`.
-            let row = gy as usize * self.nx;
+            let row = gy * self.nx;
             let (a, b) = (self.starts[row + x0] as usize, self.starts[row + x1 + 1] as usize);
             for (&j, q) in self.items[a..b].iter().zip(&self.item_pos[a..b]) {
                 // `q - p` as `pos[j] - p`: the same bits as the direct scan.
@@ -239,5 +241,26 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A robot exactly r away, r a little over three cells of side fl(r/3), lies four
+    /// cells over (r/cell rounds to 3.0): the query still finds it, as the scan does.
+    #[test]
+    fn a_query_finds_a_robot_exactly_its_radius_away_several_cells_over() {
+        let (r, p, q) = (1.0f64, 0.333_333_333_333_333_26f64, 1.333_333_333_333_333_3f64);
+        let cell = r / 3.0;
+        assert_eq!(q - p, r);
+        assert_eq!((((q / cell) as usize), (p / cell) as usize, r / cell), (4, 0, 3.0));
+        // More robots than a direct scan takes, more than r from p, in few cells (the
+        // grid keeps its cell).
+        let mut pos = vec![Vec2::new(0.0, 0.0), Vec2::new(p, 0.0), Vec2::new(q, 0.0)];
+        pos.extend((0..60).map(|k| Vec2::new(0.02 * (k % 20) as f64, 2.0 + 0.1 * (k / 20) as f64)));
+        let alive = vec![true; pos.len()];
+        let mut g = Grid::default();
+        g.rebuild(&pos, &alive, cell);
+        assert!(!g.is_brute() && g.cell == cell);
+        let mut found = Vec::new();
+        g.within(&pos, &alive, 1, r, &mut found);
+        assert_eq!(found, [0, 2]);
     }
 }
