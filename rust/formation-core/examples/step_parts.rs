@@ -95,7 +95,8 @@ fn main() {
     let family = Family::from_name(&family_name).unwrap_or_else(|| panic!("--family {family_name}: not a family"));
     let worlds: usize = arg(&args, "--worlds", 4096);
     let steps: usize = arg(&args, "--steps", 60);
-    let small: usize = arg(&args, "--small", 16);
+    // The in-cache batch is never the larger one.
+    let small: usize = arg(&args, "--small", 16).clamp(1, worlds.max(1));
     let cfg = TaskConfig {
         source: Source::Family {
             family,
@@ -117,9 +118,9 @@ fn main() {
     // keeps its best round: the VM's speed swings from second to second.
     let rounds: usize = arg(&args, "--rounds", 3);
     let best = |a: Run, b: Run| Run { spent: std::array::from_fn(|k| a.spent[k].min(b.spent[k])), total: a.total.min(b.total), ..b };
-    let (mut cached, mut big) = (run(&cfg, small, steps * worlds / small), run(&cfg, worlds, steps));
+    let (mut cached, mut big) = (run(&cfg, small, (steps * worlds / small).max(1)), run(&cfg, worlds, steps));
     for _ in 1..rounds {
-        cached = best(cached, run(&cfg, small, steps * worlds / small));
+        cached = best(cached, run(&cfg, small, (steps * worlds / small).max(1)));
         big = best(big, run(&cfg, worlds, steps));
     }
     let per = |s: f64, r: &Run| s / r.env_steps as f64 * 1e9;
