@@ -166,7 +166,7 @@ def _ours_sb3(n_envs: int) -> tuple[Callable[[int], int], int, int]:
 
 T_CHUNK = 16  # steps per rollout / collector batch
 
-# glibc's malloc never hands big blocks back to the kernel (no mmap, no trimming): a
+# glibc's malloc maps no block of its own and trims its heap only beyond 4 GiB free: a
 # trajectory freed is reused by the next without its page faults.
 HEAP_TUNABLES = "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295"
 # The environment each row of a suffix runs under.

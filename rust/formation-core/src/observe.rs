@@ -140,8 +140,8 @@ struct Inputs<'a> {
 pub const MAX_SLOTS: usize = 64;
 
 /// The observation grid's cells are this many to the sensing radius: a robot's k nearest
-/// are looked for first within one cell (the 3 × 3 cells round it), which in a dense
-/// swarm holds them, and only then within the whole radius.
+/// are looked for first within one cell's side of it, which in a dense swarm holds them,
+/// and only then within the whole radius.
 const CELLS_PER_RADIUS: f64 = 3.0;
 
 /// `(key, index)` order: by key, ties by index (keys are never NaN here).
@@ -219,9 +219,8 @@ fn leader_of(diag: &Diagnostics, i: usize) -> i32 {
 }
 
 impl Observer {
-    /// Runs `f` with this thread's observer, taken out for the call: a large world's rows
-    /// are built by jobs on the pool, and a thread waiting on them may be handed another
-    /// world's step, which then finds an empty observer (and grows it) instead of a borrowed one.
+    /// Runs `f` with this thread's observer, taken out for the call (`crate::scratch`): a
+    /// large world's rows are built by jobs on the pool.
     pub fn with<R>(f: impl FnOnce(&mut Observer) -> R) -> R {
         crate::scratch::with(&OBSERVER, f)
     }
