@@ -20,15 +20,19 @@ which the observations and rewards read) costs.
 
 The trainers' doors are measured against our native batch of the same size: the SB3
 `VecEnv`, TorchRL's `step_and_maybe_reset` (what its collectors call), `rollout` and
-`Collector` (16 steps per call, default settings; again with the trajectory memory
-reused: `rollout(..., out=)` the previous trajectory, `Collector(return_same_td=True)`;
-a row that only allocates and writes fresh memory the size of one rollout's trajectory;
-`rollout` with torch's allocator on transparent huge pages, `THP_MEM_ALLOC_ENABLE=1`,
-and `rollout` and `Collector` with glibc's malloc keeping freed memory (`HEAP_TUNABLES`),
-each against the row without),
-and the PettingZoo parallel env against one `gym.make` env. Large worlds (run only when
-named): one world of N robots (the cooperative family, AVF acting) on 1 and on 2 threads
-(`RAYON_NUM_THREADS`), each against its 1-thread row.
+`Collector` (16 steps per call, default settings; `rollout` again with torch's
+allocator on transparent huge pages, `THP_MEM_ALLOC_ENABLE=1`, against the row
+without), and the PettingZoo parallel env against one `gym.make` env.
+
+Two groups run only when named (`--rows trajectories`, `--rows large_worlds`). Where
+TorchRL's trajectories lose their time: `rollout(..., out=)` the previous trajectory,
+`Collector(return_same_td=True)`, both with the memory reused; `rollout` and `Collector`
+after `formation_env.keep_freed_memory()` (against the row without); a row that only
+allocates and writes fresh memory the size of one rollout's trajectory; and two floors,
+the native batch copying each step into a trajectory of TorchRL's layout (reused, and
+fresh every 16 steps), against the native batch. Large worlds: one world of N robots
+(the cooperative family, AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`), each
+against its 1-thread row.
 """
 
 from __future__ import annotations
@@ -166,11 +170,9 @@ def _ours_sb3(n_envs: int) -> tuple[Callable[[int], int], int, int]:
 
 T_CHUNK = 16  # steps per rollout / collector batch
 
-# glibc's malloc maps no block of its own and trims its heap only beyond 4 GiB free: a
-# trajectory freed is reused by the next without its page faults.
-HEAP_TUNABLES = "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295"
-# The environment each row of a suffix runs under.
-ROW_ENV = {"_thp": {"THP_MEM_ALLOC_ENABLE": "1"}, "_heap": {"GLIBC_TUNABLES": HEAP_TUNABLES}}
+# The environment each row of a suffix runs under. A `_heap` row calls
+# formation_env.keep_freed_memory() before it builds its env instead.
+ROW_ENV = {"_thp": {"THP_MEM_ALLOC_ENABLE": "1"}}
 
 
 def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int]:
@@ -225,6 +227,46 @@ def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int
         def step(k: int) -> int:
             next(batches)
             return n_envs * T_CHUNK
+
+    return step, n_envs, N_AGENTS
+
+
+def _ours_trajectory(n_envs: int, fresh: bool) -> tuple[Callable[[int], int], int, int]:
+    """The native batch writing what `rollout(T_CHUNK)` returns: after each step every leaf
+    of a trajectory laid out as TorchRL's (B, T, ...) gets that step's slice, copied from
+    buffers in cache (the observations twice, as the root and as "next"). A floor for a
+    rollout: its bytes written once, with none of TorchRL's per-step work. `fresh`: a new
+    trajectory every T_CHUNK steps, as each `rollout` without `out=` returns."""
+    import torch
+
+    torch.set_num_threads(1)
+    from formation_env.envs import FormationVectorEnv
+    from formation_env.envs.torchrl_env import FormationTorchRLEnv
+
+    layout = FormationTorchRLEnv(n_envs, "shape", "acceleration").rollout(T_CHUNK, break_when_any_done=False)
+    leaves = [(tuple(v.shape), v.numpy().dtype) for v in layout.values(include_nested=True, leaves_only=True)]
+    del layout
+    envs = FormationVectorEnv(n_envs, "shape", "acceleration", copy=False)
+    envs.reset(seed=0)
+    rng = np.random.default_rng(0)
+    pool = [rng.uniform(-1, 1, envs.action_space.shape).astype(np.float32) for _ in range(8)]
+    obs_rows = (N_AGENTS, envs.single_observation_space.shape[0] // N_AGENTS)
+    # What each leaf is copied from: the step's observations, else a per-step row of its shape.
+    others = [None if shape[2:] == obs_rows else np.zeros((n_envs, *shape[2:]), dtype) for shape, dtype in leaves]
+
+    def new_trajectory() -> list[np.ndarray]:
+        return [np.empty(shape, dtype) for shape, dtype in leaves]
+
+    state = {"traj": new_trajectory()}
+
+    def step(k: int) -> int:
+        t = k % T_CHUNK
+        if t == 0 and fresh:
+            state["traj"] = new_trajectory()
+        obs = envs.step(pool[k % 8])[0].reshape(n_envs, *obs_rows)
+        for out, src in zip(state["traj"], others):
+            out[:, t] = obs if src is None else src
+        return n_envs
 
     return step, n_envs, N_AGENTS
 
@@ -315,8 +357,8 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         )
         for b in (1024, 4096)
     },
-    # torch's allocator with transparent huge pages, and glibc's malloc keeping what is
-    # freed (the settings of ROW_ENV, set per row).
+    # torch's allocator with transparent huge pages (ROW_ENV), and glibc's malloc keeping
+    # what is freed (`keep_freed_memory`, called in the row's process).
     **{
         f"ours_torchrl_rollout_{b}_thp": (
             f"ours FormationTorchRLEnv × {b}, rollout({T_CHUNK}), random, THP_MEM_ALLOC_ENABLE=1",
@@ -326,11 +368,19 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
     },
     **{
         f"ours_torchrl_{how}_{b}_heap": (
-            f"ours FormationTorchRLEnv × {b}, {label}, random, glibc malloc keeping freed memory",
+            f"ours FormationTorchRLEnv × {b}, {label}, random, keep_freed_memory()",
             (lambda b=b, how=how: _ours_torchrl(b, how)),
         )
         for how, label in (("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
         for b in (1024, 4096)
+    },
+    **{
+        f"ours_vector_{b}_trajectory{'_fresh' if fresh else ''}": (
+            f"ours VectorEnv × {b}, random, each step copied into {'a fresh' if fresh else 'a reused'} rollout({T_CHUNK}) trajectory",
+            (lambda b=b, fresh=fresh: _ours_trajectory(b, fresh)),
+        )
+        for b in (1024, 4096)
+        for fresh in (False, True)
     },
     **{
         f"ours_world_{n}_t{t}": (f"ours one world of {n:,} robots (cooperative, AVF acting), {t} thread{'s' if t > 1 else ''}", (lambda n=n: _ours_world(n)))
@@ -361,19 +411,40 @@ BASELINE = {
     **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)},
     **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
     **{f"ours_torchrl_{how}_{b}_heap": f"ours_torchrl_{how}_{b}" for how in ("rollout", "collector") for b in (1024, 4096)},
+    **{f"ours_vector_{b}_trajectory{f}": f"ours_vector_{b}" for b in (1024, 4096) for f in ("", "_fresh")},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
+
+# Rows run only when named, by group: where TorchRL's trajectories lose their time, and
+# one large world by thread count.
+GROUPS = {
+    "trajectories": [
+        *(f"ours_vector_{b}" for b in (1024, 4096)),
+        *(f"ours_vector_{b}_trajectory{f}" for f in ("", "_fresh") for b in (1024, 4096)),
+        *(f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)),
+        *(f"ours_torchrl_{how}_{b}_heap" for how in ("rollout", "collector") for b in (1024, 4096)),
+    ],
+    "large_worlds": [f"ours_world_{n}_t{t}" for n in (10_000, 100_000) for t in (1, 2)],
+}
+# The default run: every row but those only a group names (the trajectory rows beside
+# the plain rollout and Collector stay in it).
+DEFAULT_ROWS = [r for r in ROWS if not r.startswith("ours_world_") and not r.endswith(("_heap", "_trajectory", "_trajectory_fresh"))
+                and not any(r.startswith(f"ours_torchrl_{how}_") for how in ("rollout_out", "collector_same", "fresh"))]
 
 
 def run_row(name: str, seconds: float) -> dict[str, Any]:
     """One row in this process; an import error of another simulator is a skip."""
+    settings = {k: os.environ[k] for k in ("RAYON_NUM_THREADS", "THP_MEM_ALLOC_ENABLE", "GLIBC_TUNABLES") if k in os.environ}
+    if name.endswith("_heap"):
+        from formation_env import keep_freed_memory
+
+        settings["keep_freed_memory"] = str(keep_freed_memory())
     try:
         step, _, agents = ROWS[name][1]()
     except ImportError as e:
         return {"row": name, "skipped": f"not installed: {e.name or e}"}
     elapsed, env_steps = _timed(step, seconds, warmup=min(1.0, seconds / 3))
     rate = env_steps / elapsed
-    settings = {k: os.environ[k] for k in ("RAYON_NUM_THREADS", "THP_MEM_ALLOC_ENABLE", "GLIBC_TUNABLES") if k in os.environ}
     return {"row": name, "env_steps_per_s": rate, "agent_steps_per_s": rate * agents, "seconds": elapsed, "env": settings}
 
 
@@ -392,14 +463,15 @@ def _versions() -> dict[str, str]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=5.0, help="timed seconds per row")
-    ap.add_argument("--rows", nargs="*", default=[r for r in ROWS if not r.startswith("ours_world_")], choices=list(ROWS), metavar="ROW",
-                    help="rows to run (default: all but the large-world rows, which run only when named)")
+    ap.add_argument("--rows", nargs="*", default=DEFAULT_ROWS, choices=[*ROWS, *GROUPS], metavar="ROW",
+                    help=f"rows to run, or groups of them ({', '.join(GROUPS)}); default: all rows but those only a group names")
     ap.add_argument("--repeat", type=int, default=1, help="passes over all rows, round-robin; each row keeps its best pass "
                     "(on a shared machine other jobs only ever slow a pass down)")
     ap.add_argument("--json", help="also write the results here")
     ap.add_argument("--from-json", help="print the table of a run saved with --json (runs nothing)")
     ap.add_argument("--row", help=argparse.SUPPRESS)  # internal: run one row, print JSON
     args = ap.parse_args()
+    args.rows = list(dict.fromkeys(r for name in args.rows for r in GROUPS.get(name, [name])))
     if args.row:
         print(json.dumps(run_row(args.row, args.seconds)))
         return

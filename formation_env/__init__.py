@@ -14,6 +14,7 @@ from formation_env._core import (
 )
 from formation_env.scenario import PRESET_DIR, load_scenario, preset_names, presets
 from formation_env.envs import FormationEnv, FormationParallelEnv, FormationVectorEnv, env_ids, register_envs
+from formation_env.memory import keep_freed_memory
 from formation_env.policies import AVFPolicy
 
 from typing import TYPE_CHECKING
@@ -49,6 +50,7 @@ __all__ = [
     "__version__",
     "default_gains",
     "env_ids",
+    "keep_freed_memory",
     "load_scenario",
     "preset_names",
     "presets",

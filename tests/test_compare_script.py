@@ -55,7 +55,7 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     pytest.importorskip("torchrl")
     torchrl = [f"ours_torchrl_{how}_1024" for how in ("step", "collector", "rollout", "rollout_out", "collector_same", "fresh")]
     rows = ["ours_vector_1024", "ours_sb3_1024", *torchrl, "ours_torchrl_rollout_1024_thp", "ours_torchrl_collector_1024_heap",
-            "ours_world_10000_t1", "ours_world_10000_t2"]
+            "ours_vector_1024_trajectory", "ours_vector_1024_trajectory_fresh", "ours_world_10000_t1", "ours_world_10000_t2"]
     r, results = _run_rows(tmp_path, 0.3, rows)
     assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
     # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
@@ -66,14 +66,18 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     assert lines["ours FormationTorchRLEnv × 1024, rollout(16, out=last trajectory), random"].endswith("| ours VectorEnv × 1024, random |")
     assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch, return_same_td=True), random"].endswith(
         "| ours VectorEnv × 1024, random |")
+    for f in ("reused", "fresh"):
+        assert lines[f"ours VectorEnv × 1024, random, each step copied into a {f} rollout(16) trajectory"].endswith(
+            "| ours VectorEnv × 1024, random |")
     assert lines["ours FormationTorchRLEnv × 1024, rollout(16), random, THP_MEM_ALLOC_ENABLE=1"].endswith(
         "| ours FormationTorchRLEnv × 1024, rollout(16), random |")
     # Each row ran under its own settings.
     assert results["ours_world_10000_t2"]["env"] == {"RAYON_NUM_THREADS": "2"}
     assert results["ours_torchrl_rollout_1024_thp"]["env"]["THP_MEM_ALLOC_ENABLE"] == "1"
     assert "THP_MEM_ALLOC_ENABLE" not in results["ours_torchrl_rollout_1024"]["env"]
-    assert results["ours_torchrl_collector_1024_heap"]["env"] == {"GLIBC_TUNABLES": "glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=4294967295"}
-    assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random, glibc malloc keeping freed memory"].endswith(
+    assert results["ours_torchrl_collector_1024_heap"]["env"] == {"keep_freed_memory": "True"}
+    assert "keep_freed_memory" not in results["ours_torchrl_collector_1024"]["env"]
+    assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random, keep_freed_memory()"].endswith(
         "| ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random |")
 
 

@@ -1,0 +1,43 @@
+"""Process memory settings that speed up training loops which allocate a large batch of
+fresh tensors at every call (TorchRL's ``rollout`` and ``Collector`` without reuse)."""
+
+from __future__ import annotations
+
+import ctypes
+import sys
+
+# mallopt's parameter numbers (glibc's malloc.h).
+_M_TRIM_THRESHOLD = -1
+_M_MMAP_MAX = -4
+# mallopt takes an int: the largest trim threshold it can set.
+_TRIM_ABOVE = 2**31 - 1
+
+
+def _glibc() -> ctypes.CDLL | None:
+    if not sys.platform.startswith("linux"):
+        return None
+    libc = ctypes.CDLL(None)
+    return libc if hasattr(libc, "gnu_get_libc_version") else None  # not musl or another C library
+
+
+def keep_freed_memory() -> bool:
+    """Tells glibc's ``malloc`` to keep the memory this process frees for its next
+    allocations: it maps no block straight from the kernel and gives freed memory back
+    only beyond 2 GiB free. A trajectory freed is then reused by the next one without
+    page faults, which makes TorchRL's default ``rollout`` and ``Collector`` 1.2-1.8×
+    faster here (docs/performance.md). The same as starting the process with
+    ``GLIBC_TUNABLES=glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=2147483647``,
+    for allocations made from now on.
+
+    The process then keeps the most memory it has held. Applies to the whole process,
+    until it exits. Returns True if applied, False (changing nothing) where the C library
+    is not glibc (macOS, Windows, musl).
+    """
+    libc = _glibc()
+    if libc is None:
+        return False
+    # mallopt returns 1 on success; both are plain settings glibc always accepts.
+    ok = libc.mallopt(_M_MMAP_MAX, 0) == 1 and libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_ABOVE) == 1
+    if not ok:  # pragma: no cover - glibc accepts both
+        raise OSError("mallopt refused M_MMAP_MAX = 0 or M_TRIM_THRESHOLD = 2**31 - 1")
+    return True
