@@ -26,13 +26,13 @@ without), and the PettingZoo parallel env against one `gym.make` env.
 
 Two groups run only when named (`--rows trajectories`, `--rows large_worlds`). Where
 TorchRL's trajectories lose their time: `rollout(..., out=)` the previous trajectory,
-`Collector(return_same_td=True)`, both with the memory reused; `rollout` and `Collector`
-after `formation_env.keep_freed_memory()` (against the row without); a row that only
-allocates and writes fresh memory the size of one rollout's trajectory; and two floors,
-the native batch copying each step into a trajectory of TorchRL's layout (reused, and
-fresh every 16 steps), against the native batch. Large worlds: one world of N robots
-(the cooperative family, AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`), each
-against its 1-thread row.
+`Collector(return_same_td=True)`, both with the memory reused; `step_and_maybe_reset`,
+`rollout` and `Collector` after `formation_env.keep_freed_memory()` (against the row
+without); a row that only allocates and writes fresh memory the size of one rollout's
+trajectory; and two floors, the native batch copying each step into a trajectory of
+TorchRL's layout (reused, and fresh every 16 steps), against the native batch. Large
+worlds: one world of N robots (the cooperative family, AVF acting) on 1 and on 2
+threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
 """
 
 from __future__ import annotations
@@ -371,7 +371,7 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
             f"ours FormationTorchRLEnv × {b}, {label}, random, keep_freed_memory()",
             (lambda b=b, how=how: _ours_torchrl(b, how)),
         )
-        for how, label in (("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
+        for how, label in (("step", "step_and_maybe_reset"), ("rollout", f"rollout({T_CHUNK})"), ("collector", f"Collector ({T_CHUNK} steps a batch)"))
         for b in (1024, 4096)
     },
     **{
@@ -410,7 +410,7 @@ BASELINE = {
     **{f"ours_sb3_{b}": f"ours_vector_{b}" for b in (1024, 4096)},
     **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)},
     **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
-    **{f"ours_torchrl_{how}_{b}_heap": f"ours_torchrl_{how}_{b}" for how in ("rollout", "collector") for b in (1024, 4096)},
+    **{f"ours_torchrl_{how}_{b}_heap": f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)},
     **{f"ours_vector_{b}_trajectory{f}": f"ours_vector_{b}" for b in (1024, 4096) for f in ("", "_fresh")},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
@@ -422,7 +422,7 @@ GROUPS = {
         *(f"ours_vector_{b}" for b in (1024, 4096)),
         *(f"ours_vector_{b}_trajectory{f}" for f in ("", "_fresh") for b in (1024, 4096)),
         *(f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)),
-        *(f"ours_torchrl_{how}_{b}_heap" for how in ("rollout", "collector") for b in (1024, 4096)),
+        *(f"ours_torchrl_{how}_{b}_heap" for how in ("step", "rollout", "collector") for b in (1024, 4096)),
     ],
     "large_worlds": [f"ours_world_{n}_t{t}" for n in (10_000, 100_000) for t in (1, 2)],
 }
