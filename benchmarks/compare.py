@@ -29,8 +29,8 @@ TorchRL's trajectories lose their time: `rollout(..., out=)` the previous trajec
 `Collector(return_same_td=True)`, both with the memory reused; `step_and_maybe_reset`,
 `rollout` and `Collector` after `formation_env.keep_freed_memory()` (against the row
 without); a row that only allocates and writes fresh memory the size of one rollout's
-trajectory; and two floors, the native batch copying each step into a trajectory of
-TorchRL's layout (reused, and fresh every 16 steps), against the native batch. Large
+trajectory; and two references, the native batch copying each step into a trajectory
+of TorchRL's layout (reused, and fresh every 16 steps), against the native batch. Large
 worlds: one world of N robots (the cooperative family, AVF acting) on 1 and on 2
 threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
 """
@@ -234,9 +234,10 @@ def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int
 def _ours_trajectory(n_envs: int, fresh: bool) -> tuple[Callable[[int], int], int, int]:
     """The native batch writing what `rollout(T_CHUNK)` returns: after each step every leaf
     of a trajectory laid out as TorchRL's (B, T, ...) gets that step's slice, copied from
-    buffers in cache (the observations twice, as the root and as "next"). A floor for a
-    rollout: its bytes written once, with none of TorchRL's per-step work. `fresh`: a new
-    trajectory every T_CHUNK steps, as each `rollout` without `out=` returns."""
+    buffers in cache (the observations twice, as the root and as "next"). A reference for
+    what writing a rollout's bytes costs, with none of TorchRL's per-step work. `fresh`: a
+    new trajectory every T_CHUNK steps, as each `rollout` without `out=` returns, from
+    torch's allocator as TorchRL's are (NumPy's would ask for huge pages)."""
     import torch
 
     torch.set_num_threads(1)
@@ -244,7 +245,7 @@ def _ours_trajectory(n_envs: int, fresh: bool) -> tuple[Callable[[int], int], in
     from formation_env.envs.torchrl_env import FormationTorchRLEnv
 
     layout = FormationTorchRLEnv(n_envs, "shape", "acceleration").rollout(T_CHUNK, break_when_any_done=False)
-    leaves = [(tuple(v.shape), v.numpy().dtype) for v in layout.values(include_nested=True, leaves_only=True)]
+    leaves = [(k[-1] == "observation", tuple(v.shape), v.dtype) for k, v in layout.items(include_nested=True, leaves_only=True)]
     del layout
     envs = FormationVectorEnv(n_envs, "shape", "acceleration", copy=False)
     envs.reset(seed=0)
@@ -252,10 +253,10 @@ def _ours_trajectory(n_envs: int, fresh: bool) -> tuple[Callable[[int], int], in
     pool = [rng.uniform(-1, 1, envs.action_space.shape).astype(np.float32) for _ in range(8)]
     obs_rows = (N_AGENTS, envs.single_observation_space.shape[0] // N_AGENTS)
     # What each leaf is copied from: the step's observations, else a per-step row of its shape.
-    others = [None if shape[2:] == obs_rows else np.zeros((n_envs, *shape[2:]), dtype) for shape, dtype in leaves]
+    others = [None if is_obs else torch.zeros((n_envs, *shape[2:]), dtype=dtype).numpy() for is_obs, shape, dtype in leaves]
 
     def new_trajectory() -> list[np.ndarray]:
-        return [np.empty(shape, dtype) for shape, dtype in leaves]
+        return [torch.empty(shape, dtype=dtype).numpy() for _, shape, dtype in leaves]
 
     state = {"traj": new_trajectory()}
 
@@ -426,8 +427,8 @@ GROUPS = {
     ],
     "large_worlds": [f"ours_world_{n}_t{t}" for n in (10_000, 100_000) for t in (1, 2)],
 }
-# The default run: every row but those only a group names (the trajectory rows beside
-# the plain rollout and Collector stay in it).
+# The default run: every row but those only a group names (of the trajectories group,
+# the plain step, rollout and Collector rows stay in it).
 DEFAULT_ROWS = [r for r in ROWS if not r.startswith("ours_world_") and not r.endswith(("_heap", "_trajectory", "_trajectory_fresh"))
                 and not any(r.startswith(f"ours_torchrl_{how}_") for how in ("rollout_out", "collector_same", "fresh"))]
 

@@ -9,7 +9,8 @@ import sys
 # mallopt's parameter numbers (glibc's malloc.h).
 _M_TRIM_THRESHOLD = -1
 _M_MMAP_MAX = -4
-# mallopt takes an int: the largest trim threshold it can set.
+# Free memory beyond this is still handed back (2 GiB, the largest int; -1 would never
+# hand any back).
 _TRIM_ABOVE = 2**31 - 1
 
 
@@ -17,21 +18,26 @@ def _glibc() -> ctypes.CDLL | None:
     if not sys.platform.startswith("linux"):
         return None
     libc = ctypes.CDLL(None)
-    return libc if hasattr(libc, "gnu_get_libc_version") else None  # not musl or another C library
+    if not hasattr(libc, "gnu_get_libc_version"):  # musl or another C library
+        return None
+    libc.mallopt.argtypes, libc.mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
+    return libc
 
 
 def keep_freed_memory() -> bool:
     """Tells glibc's ``malloc`` to keep the memory this process frees for its next
-    allocations: it maps no block straight from the kernel and gives freed memory back
-    only beyond 2 GiB free. A trajectory freed is then reused by the next one without
-    page faults, which makes TorchRL's default ``rollout`` and ``Collector`` 1.2-1.8×
+    allocations: the main thread's heap maps no block straight from the kernel and gives
+    freed memory back only beyond 2 GiB free. A trajectory freed is then reused by the
+    next one without page faults, which makes TorchRL's default ``rollout`` up to 1.9×
     faster here (docs/performance.md). The same as starting the process with
     ``GLIBC_TUNABLES=glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=2147483647``,
-    for allocations made from now on.
+    from the call on.
 
-    The process then keeps the most memory it has held. Applies to the whole process,
-    until it exits. Returns True if applied, False (changing nothing) where the C library
-    is not glibc (macOS, Windows, musl).
+    The process then keeps the most memory it has held. Applies to the whole process
+    until it exits, but not to processes it starts (e.g. a collector's workers: call it
+    in each). A thread other than the main one still maps blocks above 64 MiB (its own
+    heaps' limit) from the kernel. Returns True if applied, False (changing nothing)
+    where the C library is not glibc (macOS, Windows, musl).
     """
     libc = _glibc()
     if libc is None:

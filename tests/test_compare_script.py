@@ -12,6 +12,8 @@ from typing import Any
 
 import pytest
 
+import formation_env
+
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "benchmarks" / "compare.py"
 
@@ -75,7 +77,8 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     assert results["ours_world_10000_t2"]["env"] == {"RAYON_NUM_THREADS": "2"}
     assert results["ours_torchrl_rollout_1024_thp"]["env"]["THP_MEM_ALLOC_ENABLE"] == "1"
     assert "THP_MEM_ALLOC_ENABLE" not in results["ours_torchrl_rollout_1024"]["env"]
-    assert results["ours_torchrl_collector_1024_heap"]["env"] == {"keep_freed_memory": "True"}
+    applies = str(formation_env.memory._glibc() is not None)  # False off glibc
+    assert results["ours_torchrl_collector_1024_heap"]["env"]["keep_freed_memory"] == applies
     assert "keep_freed_memory" not in results["ours_torchrl_collector_1024"]["env"]
     assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random, keep_freed_memory()"].endswith(
         "| ours FormationTorchRLEnv × 1024, Collector (16 steps a batch), random |")
