@@ -29,8 +29,8 @@ TorchRL's trajectories lose their time: `rollout(..., out=)` the previous trajec
 `Collector(return_same_td=True)`, both with the memory reused; `step_and_maybe_reset`,
 `rollout` and `Collector` after `formation_env.keep_freed_memory()` (against the row
 without); a row that only allocates and writes fresh memory the size of one rollout's
-trajectory; and two references, the native batch copying each step into a trajectory
-of TorchRL's layout (reused, and fresh every 16 steps), against the native batch. Large
+trajectory; and a reference, the native batch copying each step into a reused
+trajectory of TorchRL's layout, against the native batch. Large
 worlds: one world of N robots (the cooperative family, AVF acting) on 1 and on 2
 threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
 """
@@ -231,13 +231,12 @@ def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int
     return step, n_envs, N_AGENTS
 
 
-def _ours_trajectory(n_envs: int, fresh: bool) -> tuple[Callable[[int], int], int, int]:
-    """The native batch writing what `rollout(T_CHUNK)` returns: after each step every leaf
-    of a trajectory laid out as TorchRL's (B, T, ...) gets that step's slice, copied from
-    buffers in cache (the observations twice, as the root and as "next"). A reference for
-    what writing a rollout's bytes costs, with none of TorchRL's per-step work. `fresh`: a
-    new trajectory every T_CHUNK steps, as each `rollout` without `out=` returns, from
-    torch's allocator as TorchRL's are (NumPy's would ask for huge pages)."""
+def _ours_trajectory(n_envs: int) -> tuple[Callable[[int], int], int, int]:
+    """The native batch writing what `rollout(T_CHUNK, out=)` writes: after each step every
+    leaf of a reused trajectory laid out as TorchRL's (B, T, ...) gets that step's slice,
+    copied from buffers in cache (the observations twice, as the root and as "next"). A
+    reference for what writing a rollout's bytes costs, with none of TorchRL's per-step
+    work; the trajectory comes from torch's allocator, as TorchRL's does."""
     import torch
 
     torch.set_num_threads(1)
@@ -252,20 +251,14 @@ def _ours_trajectory(n_envs: int, fresh: bool) -> tuple[Callable[[int], int], in
     rng = np.random.default_rng(0)
     pool = [rng.uniform(-1, 1, envs.action_space.shape).astype(np.float32) for _ in range(8)]
     obs_rows = (N_AGENTS, envs.single_observation_space.shape[0] // N_AGENTS)
+    trajectory = [torch.zeros(shape, dtype=dtype).numpy() for _, shape, dtype in leaves]
     # What each leaf is copied from: the step's observations, else a per-step row of its shape.
     others = [None if is_obs else torch.zeros((n_envs, *shape[2:]), dtype=dtype).numpy() for is_obs, shape, dtype in leaves]
 
-    def new_trajectory() -> list[np.ndarray]:
-        return [torch.empty(shape, dtype=dtype).numpy() for _, shape, dtype in leaves]
-
-    state = {"traj": new_trajectory()}
-
     def step(k: int) -> int:
         t = k % T_CHUNK
-        if t == 0 and fresh:
-            state["traj"] = new_trajectory()
         obs = envs.step(pool[k % 8])[0].reshape(n_envs, *obs_rows)
-        for out, src in zip(state["traj"], others):
+        for out, src in zip(trajectory, others):
             out[:, t] = obs if src is None else src
         return n_envs
 
@@ -376,12 +369,11 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         for b in (1024, 4096)
     },
     **{
-        f"ours_vector_{b}_trajectory{'_fresh' if fresh else ''}": (
-            f"ours VectorEnv × {b}, random, each step copied into {'a fresh' if fresh else 'a reused'} rollout({T_CHUNK}) trajectory",
-            (lambda b=b, fresh=fresh: _ours_trajectory(b, fresh)),
+        f"ours_vector_{b}_trajectory": (
+            f"ours VectorEnv × {b}, random, each step copied into a reused rollout({T_CHUNK}) trajectory",
+            (lambda b=b: _ours_trajectory(b)),
         )
         for b in (1024, 4096)
-        for fresh in (False, True)
     },
     **{
         f"ours_world_{n}_t{t}": (f"ours one world of {n:,} robots (cooperative, AVF acting), {t} thread{'s' if t > 1 else ''}", (lambda n=n: _ours_world(n)))
@@ -412,7 +404,7 @@ BASELINE = {
     **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)},
     **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
     **{f"ours_torchrl_{how}_{b}_heap": f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)},
-    **{f"ours_vector_{b}_trajectory{f}": f"ours_vector_{b}" for b in (1024, 4096) for f in ("", "_fresh")},
+    **{f"ours_vector_{b}_trajectory": f"ours_vector_{b}" for b in (1024, 4096)},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
 
@@ -421,7 +413,7 @@ BASELINE = {
 GROUPS = {
     "trajectories": [
         *(f"ours_vector_{b}" for b in (1024, 4096)),
-        *(f"ours_vector_{b}_trajectory{f}" for f in ("", "_fresh") for b in (1024, 4096)),
+        *(f"ours_vector_{b}_trajectory" for b in (1024, 4096)),
         *(f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)),
         *(f"ours_torchrl_{how}_{b}_heap" for how in ("step", "rollout", "collector") for b in (1024, 4096)),
     ],
@@ -429,7 +421,7 @@ GROUPS = {
 }
 # The default run: every row but those only a group names (of the trajectories group,
 # the plain step, rollout and Collector rows stay in it).
-DEFAULT_ROWS = [r for r in ROWS if not r.startswith("ours_world_") and not r.endswith(("_heap", "_trajectory", "_trajectory_fresh"))
+DEFAULT_ROWS = [r for r in ROWS if not r.startswith("ours_world_") and not r.endswith(("_heap", "_trajectory"))
                 and not any(r.startswith(f"ours_torchrl_{how}_") for how in ("rollout_out", "collector_same", "fresh"))]
 
 
