@@ -30,9 +30,9 @@ TorchRL's trajectories lose their time: `rollout(..., out=)` the previous trajec
 `rollout` and `Collector` after `formation_env.keep_freed_memory()` (against the row
 without); a row that only allocates and writes fresh memory the size of one rollout's
 trajectory; and a reference, the native batch copying each step into a reused
-trajectory of TorchRL's layout, against the native batch. Large
-worlds: one world of N robots (the cooperative family, AVF acting) on 1 and on 2
-threads (`RAYON_NUM_THREADS`), each against its 1-thread row.
+trajectory of TorchRL's layout, against the native batch. Large worlds: one world of N
+robots (the cooperative family, AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`),
+each against its 1-thread row.
 """
 
 from __future__ import annotations
@@ -409,21 +409,23 @@ BASELINE = {
 }
 
 # Rows run only when named, by group: where TorchRL's trajectories lose their time, and
-# one large world by thread count.
+# one large world by thread count. The trajectories group also reruns the default run's
+# native, step, rollout and Collector rows, to compare within its own run.
+TRAJECTORY_ONLY = [
+    *(f"ours_vector_{b}_trajectory" for b in (1024, 4096)),
+    *(f"ours_torchrl_{how}_{b}" for how in ("rollout_out", "collector_same", "fresh") for b in (1024, 4096)),
+    *(f"ours_torchrl_{how}_{b}_heap" for how in ("step", "rollout", "collector") for b in (1024, 4096)),
+]
 GROUPS = {
     "trajectories": [
         *(f"ours_vector_{b}" for b in (1024, 4096)),
-        *(f"ours_vector_{b}_trajectory" for b in (1024, 4096)),
-        *(f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)),
-        *(f"ours_torchrl_{how}_{b}_heap" for how in ("step", "rollout", "collector") for b in (1024, 4096)),
+        *(f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)),
+        *TRAJECTORY_ONLY,
     ],
     "large_worlds": [f"ours_world_{n}_t{t}" for n in (10_000, 100_000) for t in (1, 2)],
 }
-# The default run: every row but those only a group names (of the trajectories group,
-# the plain step, rollout and Collector rows stay in it).
-DEFAULT_ROWS = [r for r in ROWS if not r.startswith("ours_world_") and not r.endswith(("_heap", "_trajectory"))
-                and not any(r.startswith(f"ours_torchrl_{how}_") for how in ("rollout_out", "collector_same", "fresh"))]
-
+# The default run: every row but those only a group names.
+DEFAULT_ROWS = [r for r in ROWS if r not in {*TRAJECTORY_ONLY, *GROUPS["large_worlds"]}]
 
 def run_row(name: str, seconds: float) -> dict[str, Any]:
     """One row in this process; an import error of another simulator is a skip."""
