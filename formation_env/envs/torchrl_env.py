@@ -24,6 +24,7 @@ from formation_env._core import OBS_LIMIT, Batch, Scenario, episode_keys
 from formation_env.envs import spec as S
 
 GROUP = "robot"
+_CPU = torch.device("cpu")
 #: The episode statistics of `info["episode_metrics"]`, as float32 entries (flags 0/1) of
 #: the output's "episode_metrics": a world's values on the step that ends its episode,
 #: NaN on every other step.
@@ -51,6 +52,7 @@ class FormationTorchRLEnv(EnvBase):
         b, n, d = num_envs, self._batch.n_robots, self._batch.obs_dim
         a = self._batch.action_shape[-1]
         self.n_robots, self.action_mode = n, action_mode
+        self._robot_batch = torch.Size((b, n))
         self.obs_dim, self.state_dim = d, self._batch.state_dim
         # The step's outputs the tensordicts do not carry, overwritten every step: the
         # final observations and states of restarted worlds, rewards, terms, success, reset.
@@ -108,16 +110,20 @@ class FormationTorchRLEnv(EnvBase):
             no, robot_no = torch.zeros((b, 1), dtype=torch.bool), torch.zeros((b, n, 1), dtype=torch.bool)
             flags = (robot_no, robot_no.clone(), robot_no.clone(), no, no.clone(), no.clone())
         r_term, r_trunc, r_done, term, trunc, done = (f.view(b, -1, 1) if i < 3 else f.view(b, 1) for i, f in enumerate(flags))
+        # Built unchecked, as TorchRL's own GymLikeEnv does: every tensor here has the
+        # spec's shape and lives on the CPU (a third of the step's Python otherwise).
+        new = TensorDict._new_unsafe
         out = {
-            GROUP: TensorDict({"observation": obs, "mask": alive, "terminated": r_term, "truncated": r_trunc, "done": r_done}, batch_size=(b, n)),
+            GROUP: new({"observation": obs, "mask": alive, "terminated": r_term, "truncated": r_trunc, "done": r_done}, batch_size=self._robot_batch, device=_CPU),
             "state": state,
             "terminated": term,
             "truncated": trunc,
             "done": done,
         }
         if episodes is not None:
-            out["episode_metrics"] = TensorDict(dict(zip(EPISODE_KEYS, episodes.unbind(1))), batch_size=(b,))
-        return TensorDict(out, batch_size=(b,), device=self.device)
+            out["episode_metrics"] = new(dict(zip(EPISODE_KEYS, episodes.unbind(1))), batch_size=self.batch_size, device=_CPU)
+        td = new(out, batch_size=self.batch_size, device=_CPU)
+        return td if self.device == _CPU else td.to(self.device)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
         b, n = self.batch_size[0], self.n_robots
