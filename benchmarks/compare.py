@@ -29,8 +29,9 @@ TorchRL's trajectories lose their time: `rollout(..., out=)` the previous trajec
 `Collector(return_same_td=True)`, both with the memory reused; `step_and_maybe_reset`,
 `rollout` and `Collector` after `formation_env.keep_freed_memory()` (against the row
 without); a row that only allocates and writes fresh memory the size of one rollout's
-trajectory; and a reference, the native batch copying each step into a reused
-trajectory of TorchRL's layout, against the native batch. Large worlds: one world of N
+trajectory; and two references, the native batch copying each step into a reused
+trajectory of TorchRL's (B, T) layout, and into a reused (T, B) buffer copied into the
+trajectory every 16 steps, against the native batch. Large worlds: one world of N
 robots (the cooperative family, AVF acting) on 1 and on 2 threads (`RAYON_NUM_THREADS`),
 each against its 1-thread row.
 """
@@ -231,12 +232,14 @@ def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int
     return step, n_envs, N_AGENTS
 
 
-def _ours_trajectory(n_envs: int) -> tuple[Callable[[int], int], int, int]:
+def _ours_trajectory(n_envs: int, time_major: bool = False) -> tuple[Callable[[int], int], int, int]:
     """The native batch writing what `rollout(T_CHUNK, out=)` writes: after each step every
     leaf of a reused trajectory laid out as TorchRL's (B, T, ...) gets that step's slice,
     copied from buffers in cache (the observations twice, as the root and as "next"). A
     reference for what writing a rollout's bytes costs, with none of TorchRL's per-step
-    work; the trajectory comes from torch's allocator, as TorchRL's does."""
+    work; the trajectory comes from torch's allocator, as TorchRL's does. `time_major`:
+    each step's slices go to a reused (T, B, ...) buffer instead, in one contiguous block
+    each, and every T_CHUNK steps the buffer is copied into the (B, T, ...) trajectory."""
     import torch
 
     torch.set_num_threads(1)
@@ -251,15 +254,21 @@ def _ours_trajectory(n_envs: int) -> tuple[Callable[[int], int], int, int]:
     rng = np.random.default_rng(0)
     pool = [rng.uniform(-1, 1, envs.action_space.shape).astype(np.float32) for _ in range(8)]
     obs_rows = (N_AGENTS, envs.single_observation_space.shape[0] // N_AGENTS)
-    trajectory = [torch.zeros(shape, dtype=dtype).numpy() for _, shape, dtype in leaves]
+    trajectory = [torch.zeros(shape, dtype=dtype) for _, shape, dtype in leaves]
     # What each leaf is copied from: the step's observations, else a per-step row of its shape.
     others = [None if is_obs else torch.zeros((n_envs, *shape[2:]), dtype=dtype).numpy() for is_obs, shape, dtype in leaves]
+    # Where each step's slice goes: the trajectory's column t, or row t of a (T, B) buffer.
+    steps = [torch.zeros((T_CHUNK, shape[0], *shape[2:]), dtype=dtype) for _, shape, dtype in leaves] if time_major else trajectory
+    slots = [[(x[t] if time_major else x[:, t]).numpy() for t in range(T_CHUNK)] for x in steps]
 
     def step(k: int) -> int:
         t = k % T_CHUNK
         obs = envs.step(pool[k % 8])[0].reshape(n_envs, *obs_rows)
-        for out, src in zip(trajectory, others):
-            out[:, t] = obs if src is None else src
+        for slot, src in zip(slots, others):
+            slot[t][...] = obs if src is None else src
+        if time_major and t == T_CHUNK - 1:
+            for out, buf in zip(trajectory, steps):
+                out.copy_(buf.transpose(0, 1))
         return n_envs
 
     return step, n_envs, N_AGENTS
@@ -376,6 +385,13 @@ ROWS: dict[str, tuple[str, Callable[[], tuple[Callable[[int], int], int, int]]]]
         for b in (1024, 4096)
     },
     **{
+        f"ours_vector_{b}_trajectory_time_major": (
+            f"ours VectorEnv × {b}, random, each step copied into a reused ({T_CHUNK}, {b}) buffer, then into the trajectory",
+            (lambda b=b: _ours_trajectory(b, time_major=True)),
+        )
+        for b in (1024, 4096)
+    },
+    **{
         f"ours_world_{n}_t{t}": (f"ours one world of {n:,} robots (cooperative, AVF acting), {t} thread{'s' if t > 1 else ''}", (lambda n=n: _ours_world(n)))
         for n in (10_000, 100_000)
         for t in (1, 2)
@@ -404,7 +420,7 @@ BASELINE = {
     **{f"ours_torchrl_{how}_{b}": f"ours_vector_{b}" for how in ("step", "rollout", "rollout_out", "collector", "collector_same", "fresh") for b in (1024, 4096)},
     **{f"ours_torchrl_rollout_{b}_thp": f"ours_torchrl_rollout_{b}" for b in (1024, 4096)},
     **{f"ours_torchrl_{how}_{b}_heap": f"ours_torchrl_{how}_{b}" for how in ("step", "rollout", "collector") for b in (1024, 4096)},
-    **{f"ours_vector_{b}_trajectory": f"ours_vector_{b}" for b in (1024, 4096)},
+    **{f"ours_vector_{b}_trajectory{m}": f"ours_vector_{b}" for b in (1024, 4096) for m in ("", "_time_major")},
     **{f"ours_world_{n}_t2": f"ours_world_{n}_t1" for n in (10_000, 100_000)},
 }
 
@@ -412,7 +428,7 @@ BASELINE = {
 # one large world by thread count. The trajectories group also reruns the default run's
 # native, step, rollout and Collector rows, to compare within its own run.
 TRAJECTORY_ONLY = [
-    *(f"ours_vector_{b}_trajectory" for b in (1024, 4096)),
+    *(f"ours_vector_{b}_trajectory{m}" for b in (1024, 4096) for m in ("", "_time_major")),
     *(f"ours_torchrl_{how}_{b}" for how in ("rollout_out", "collector_same", "fresh") for b in (1024, 4096)),
     *(f"ours_torchrl_{how}_{b}_heap" for how in ("step", "rollout", "collector") for b in (1024, 4096)),
 ]

@@ -57,7 +57,7 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     pytest.importorskip("torchrl")
     torchrl = [f"ours_torchrl_{how}_1024" for how in ("step", "collector", "rollout", "rollout_out", "collector_same", "fresh")]
     rows = ["ours_vector_1024", "ours_sb3_1024", *torchrl, "ours_torchrl_rollout_1024_thp", "ours_torchrl_collector_1024_heap",
-            "ours_vector_1024_trajectory", "ours_world_10000_t1", "ours_world_10000_t2"]
+            "ours_vector_1024_trajectory", "ours_vector_1024_trajectory_time_major", "ours_world_10000_t1", "ours_world_10000_t2"]
     r, results = _run_rows(tmp_path, 0.3, rows)
     assert results["ours_world_10000_t2"]["agent_steps_per_s"] == results["ours_world_10000_t2"]["env_steps_per_s"] * 10_000
     # Each trainer row's ratio is against the native batch of its size; 2 threads against 1.
@@ -69,6 +69,8 @@ def test_trainer_and_large_world_rows_run_against_our_native_rows(tmp_path: Path
     assert lines["ours FormationTorchRLEnv × 1024, Collector (16 steps a batch, return_same_td=True), random"].endswith(
         "| ours VectorEnv × 1024, random |")
     assert lines["ours VectorEnv × 1024, random, each step copied into a reused rollout(16) trajectory"].endswith(
+        "| ours VectorEnv × 1024, random |")
+    assert lines["ours VectorEnv × 1024, random, each step copied into a reused (16, 1024) buffer, then into the trajectory"].endswith(
         "| ours VectorEnv × 1024, random |")
     assert lines["ours FormationTorchRLEnv × 1024, rollout(16), random, THP_MEM_ALLOC_ENABLE=1"].endswith(
         "| ours FormationTorchRLEnv × 1024, rollout(16), random |")
