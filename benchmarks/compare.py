@@ -235,9 +235,9 @@ def _ours_torchrl(n_envs: int, how: str) -> tuple[Callable[[int], int], int, int
 def _ours_trajectory(n_envs: int, time_major: bool = False) -> tuple[Callable[[int], int], int, int]:
     """The native batch writing what `rollout(T_CHUNK, out=)` writes: after each step every
     leaf of a reused trajectory laid out as TorchRL's (B, T, ...) gets that step's slice,
-    copied from buffers in cache (the observations twice, as the root and as "next"). A
-    reference for what writing a rollout's bytes costs, with none of TorchRL's per-step
-    work; the trajectory comes from torch's allocator, as TorchRL's does. `time_major`:
+    copied from the step's output buffers (the observations twice, as the root and as
+    "next"). A reference for what writing a rollout's bytes costs, with none of TorchRL's
+    per-step work; the trajectory comes from torch's allocator, as TorchRL's does. `time_major`:
     each step's slices go to a reused (T, B, ...) buffer instead, in one contiguous block
     each, and every T_CHUNK steps the buffer is copied into the (B, T, ...) trajectory."""
     import torch

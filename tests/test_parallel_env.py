@@ -180,6 +180,26 @@ def test_torchrl_batched_env() -> None:
         assert torch.equal(td["robot", "observation"][i], torch.from_numpy(np.stack(list(obs.values()))))
 
 
+@pytest.mark.parametrize("device", [None, "cpu", "cpu:0"])
+def test_torchrl_outputs_carry_the_env_s_device(device: str | None) -> None:
+    """Reset and step outputs, nested ones included, are on the env's own device (None
+    stays None), so the step keeps restarting finished worlds in its native call."""
+    pytest.importorskip("torchrl")
+    import torch
+
+    from formation_env.envs.torchrl_env import FormationTorchRLEnv
+
+    e = FormationTorchRLEnv(3, "shape", "acceleration", max_cycles=4, device=device)
+    td = e.reset()
+    for _ in range(4):
+        td.set(("robot", "action"), torch.zeros(3, e.n_robots, 2))
+        assert e._restarts_in_step(td)
+        out, td = e.step_and_maybe_reset(td)
+        for x in (out, out["next"], out["next", "robot"], out["next", "episode_metrics"], td, td["robot"]):
+            assert x.device == e.device, (device, x.device, e.device)
+    assert out["next", "truncated"].all() and not td["truncated"].any()  # restarted at step 4
+
+
 def test_torchrl_rollout_keeps_final_observations_across_resets() -> None:
     """Each step's tensors are the native call's own (no shared buffers): a rollout across
     a truncation holds the final observation under "next" and the new episode's first at

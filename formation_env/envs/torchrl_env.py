@@ -111,19 +111,21 @@ class FormationTorchRLEnv(EnvBase):
             flags = (robot_no, robot_no.clone(), robot_no.clone(), no, no.clone(), no.clone())
         r_term, r_trunc, r_done, term, trunc, done = (f.view(b, -1, 1) if i < 3 else f.view(b, 1) for i, f in enumerate(flags))
         # Built unchecked, as TorchRL's own GymLikeEnv does: every tensor here has the
-        # spec's shape and lives on the CPU (a third of the step's Python otherwise).
-        new = TensorDict._new_unsafe
+        # spec's shape and lives on the CPU (the checks were most of the step's Python).
+        # On another device the tensordict is built on the CPU and moved.
+        on_cpu = self.device is None or self.device.type == "cpu"
+        dev, new = self.device if on_cpu else _CPU, TensorDict._new_unsafe
         out = {
-            GROUP: new({"observation": obs, "mask": alive, "terminated": r_term, "truncated": r_trunc, "done": r_done}, batch_size=self._robot_batch, device=_CPU),
+            GROUP: new({"observation": obs, "mask": alive, "terminated": r_term, "truncated": r_trunc, "done": r_done}, batch_size=self._robot_batch, device=dev),
             "state": state,
             "terminated": term,
             "truncated": trunc,
             "done": done,
         }
         if episodes is not None:
-            out["episode_metrics"] = new(dict(zip(EPISODE_KEYS, episodes.unbind(1))), batch_size=self.batch_size, device=_CPU)
-        td = new(out, batch_size=self.batch_size, device=_CPU)
-        return td if self.device == _CPU else td.to(self.device)
+            out["episode_metrics"] = new(dict(zip(EPISODE_KEYS, episodes.unbind(1))), batch_size=self.batch_size, device=dev)
+        td = new(out, batch_size=self.batch_size, device=dev)
+        return td if on_cpu else td.to(self.device)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
         b, n = self.batch_size[0], self.n_robots
