@@ -443,6 +443,7 @@ GROUPS = {
 # The default run: every row but those only a group names.
 DEFAULT_ROWS = [r for r in ROWS if r not in {*TRAJECTORY_ONLY, *GROUPS["large_worlds"]}]
 
+
 def run_row(name: str, seconds: float) -> dict[str, Any]:
     """One row in this process; an import error of another simulator is a skip."""
     settings = {k: os.environ[k] for k in ("RAYON_NUM_THREADS", "THP_MEM_ALLOC_ENABLE", "GLIBC_TUNABLES") if k in os.environ}

@@ -28,8 +28,8 @@ def keep_freed_memory() -> bool:
     """Tells glibc's ``malloc`` to keep the memory this process frees for its next
     allocations: the main thread's heap maps no block straight from the kernel and gives
     freed memory back only beyond 2 GiB free. A trajectory freed is then reused by the
-    next one without page faults, which makes TorchRL's default ``rollout`` up to 1.9×
-    faster here (docs/performance.md). The same as starting the process with
+    next one without page faults, which made TorchRL's default ``rollout`` 1.4–1.8×
+    faster in the benchmark run of docs/performance.md. The same as starting the process with
     ``GLIBC_TUNABLES=glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=2147483647``,
     from the call on.
 
